@@ -178,10 +178,11 @@ def depth_stability(depths):
 def mean_power(t, soil_torque, omega, window):
     """(mean drive torque [N m], mean power [W]) over t in [window[0], window[1]].
 
-    ``soil_torque``: soil's torque on the shaft about +y [N m]; drive torque = -soil_torque."""
+    ``soil_torque``: soil's torque on the shaft about +y [N m]; drive torque = -soil_torque.
+    NaN samples (a shaft already lifted out of the bin) are left out."""
     t = np.asarray(t, float)
     tq = -np.asarray(soil_torque, float)
-    sel = (t >= window[0]) & (t <= window[1])
+    sel = (t >= window[0]) & (t <= window[1]) & np.isfinite(tq)
     if sel.sum() < 2:
         raise ValueError(f"fewer than 2 torque samples in the window {window} (t {t.min() if t.size else None}"
                          f"..{t.max() if t.size else None})")

@@ -51,6 +51,19 @@ class Shaft:
         self.name, self.centre0, self.omega, self.v = name, np.array(centre0, float), omega, v
         self.ids, self.blade_ids, self.n_blades = ids, blade_ids, n_blades
         self.engine, self.rot = engine, rot
+        self.t_lift = None          # time after start at which the shaft leaves the soil
+        self.lifted = False
+
+    def lift_out(self):
+        """Take the shaft out of the scene (it has left the bin): erase its facets, empty and
+        kill its engine (a KinematicEngine must not keep ids of erased bodies)."""
+        from yade import O
+        for e in [self.engine] + list(getattr(self.engine, "comb", [])):
+            e.dead = True
+            e.ids = []
+        for i in self.ids:
+            O.bodies.erase(i)
+        self.ids, self.blade_ids, self.lifted = [], [], True
 
     def centre(self, t):
         c = self.centre0.copy()
@@ -58,8 +71,11 @@ class Shaft:
         return c
 
     def torque(self, t):
-        """Soil's torque on the shaft about +y through its centre at time t [N m]."""
+        """Soil's torque on the shaft about +y through its centre at time t [N m] (NaN once
+        the shaft has been lifted out)."""
         from yade import utils
+        if self.lifted:
+            return float("nan")
         return utils.sumTorques(self.ids, (0, 1, 0), tuple(self.centre(t)))
 
 
@@ -85,13 +101,21 @@ class Tiller:
         before the kinematic engines)."""
         from yade import Vector3
         for s in self.shafts:
+            if s.lifted:
+                continue
+            if s.t_lift is not None and t - self.t0 >= s.t_lift:
+                s.lift_out()
+                continue
             s.rot.zeroPoint = Vector3(*s.centre(t - self.t0))
 
     def all_ids(self):
         return [i for s in self.shafts for i in s.ids] + list(self.frame_ids)
 
     def set_dead(self, dead):
+        lifted = [s.engine for s in self.shafts if s.lifted]
         for e in self.engines():
+            if any(e is x for x in lifted):
+                continue                      # a lifted shaft's engine stays dead
             e.dead = dead
             if hasattr(e, "comb"):
                 for sub in e.comb:
@@ -147,12 +171,18 @@ def build_shaft(name, centre0, omega, v, y_lo, y_hi, material, mesh_dir=None, ph
 
 
 def build_frame(x_front, x_rear, y_lo, y_hi, z_surface, z_cover, v, material, board_gap=0.0,
-                board_height=0.12, color=(0.7, 0.6, 0.3)):
-    """Cover (flat top plate), rear levelling board and side panels, moving at v along +x.
+                board_angle=30.0, z_panel=None, color=(0.7, 0.6, 0.3)):
+    """Hood (flat cover plate), rear levelling board and side panels, moving at v along +x.
 
-    The board is a plate inclined backwards (30 deg from vertical) whose lower edge sits
-    ``board_gap`` above the original surface behind the rear shaft. Returns (ids, engine).
-    """
+    The board hangs from the cover's rear edge, inclined backwards ``board_angle`` [deg] from the
+    vertical, down to ``board_gap`` above the original surface, and the side panels close the
+    sides from ``z_panel`` (default the original surface; give the top of the bin's side walls:
+    a panel coplanar with a wall would double the contact force) up to the cover over the whole
+    hood, board included: soil the
+    blades throw (tip speed ~7 m/s, a ballistic range of ~5 m) is caught and dropped behind the
+    tiller, as a rotary tiller's hood does. (Measured before: a 12 cm board under an open back and
+    panels starting 5 cm above the surface let 40 % of a 0.9 m bin's soil fly out of it.)
+    Returns (ids, engine)."""
     from yade import O, utils
     from yade.wrapper import TranslationEngine
 
@@ -160,18 +190,20 @@ def build_frame(x_front, x_rear, y_lo, y_hi, z_surface, z_cover, v, material, bo
         return [utils.facet([a, b, c], material=material, color=color, fixed=True, wire=True),
                 utils.facet([a, c, d], material=material, color=color, fixed=True, wire=True)]
     ids = []
+    zb = z_surface + board_gap
+    x_board = x_rear - (z_cover - zb) * math.tan(math.radians(board_angle))   # lower edge
     # cover
     ids += O.bodies.append(quad((x_rear, y_lo, z_cover), (x_front, y_lo, z_cover),
                                 (x_front, y_hi, z_cover), (x_rear, y_hi, z_cover)))
-    # rear levelling board
-    zb = z_surface + board_gap
-    xb = x_rear
-    xt, zt = xb - board_height * math.sin(math.radians(30)), zb + board_height * math.cos(math.radians(30))
-    ids += O.bodies.append(quad((xb, y_lo, zb), (xb, y_hi, zb), (xt, y_hi, zt), (xt, y_lo, zt)))
-    # side panels: from the surface + 5 cm up to the cover (they do not dig)
-    for y in (y_lo, y_hi):
-        ids += O.bodies.append(quad((x_rear, y, z_surface + 0.05), (x_front, y, z_surface + 0.05),
-                                    (x_front, y, z_cover), (x_rear, y, z_cover)))
+    # rear levelling board, from the cover's rear edge down and backwards to the gap
+    ids += O.bodies.append(quad((x_board, y_lo, zb), (x_board, y_hi, zb), (x_rear, y_hi, z_cover),
+                                (x_rear, y_lo, z_cover)))
+    # side panels: up to the cover, board included (they do not dig)
+    zp = z_surface if z_panel is None else z_panel
+    if zp < z_cover:
+        for y in (y_lo, y_hi):
+            ids += O.bodies.append(quad((x_board, y, zp), (x_front, y, zp),
+                                        (x_front, y, z_cover), (x_board, y, z_cover)))
     eng = TranslationEngine(translationAxis=(1, 0, 0), velocity=v, ids=ids, label="frame_tr")
     return ids, eng
 

@@ -118,10 +118,19 @@ def place_straw(n, x_range, y_range, obstacles, rng, gap=0.0005, max_layers=6):
     return out
 
 
-def add_straw(poses, material, color=(0.9, 0.8, 0.1)):
-    """Append straw clumps; returns list of clump ids."""
+def add_straw(poses, material, color=(0.9, 0.8, 0.1), inertia_floor=0.0):
+    """Append straw clumps; returns list of clump ids.
+
+    ``inertia_floor`` [-]: raise every principal inertia of a clump to at least this fraction of
+    its largest one (0 = the rigid clump's own inertia). A 21-sphere straw's inertia about its
+    long axis is ~100x smaller than across it (7e-10 vs 7e-8 kg m2); measured in a tillage run,
+    a straw flying free with no contact spun up from 1.9e4 to 2.0e4 rad/s in 2.5 ms (the
+    integration of a torque-free body that anisotropic is not energy-stable at 0.37 rad/step),
+    and that axis sets the shortest contact period (tangential forces at the 2.5 mm radius). The
+    spin about the straw's own axis carries nothing we measure; the centre-of-mass motion and the
+    tumbling (transverse inertia) are unchanged."""
     from yade import O, utils
-    from yade import Quaternion, Vector3
+    from yade import Vector3
     tpl, r = straw_template()
     ids = []
     for centre, yaw in poses:
@@ -129,6 +138,10 @@ def add_straw(poses, material, color=(0.9, 0.8, 0.1)):
         sph = [utils.sphere((centre[0] + c * p[0], centre[1] + s * p[0], centre[2]), r,
                             material=material, color=color) for p in tpl]
         cid, _ = O.bodies.appendClumped(sph, discretization=10)
+        if inertia_floor > 0:
+            st = O.bodies[cid].state
+            top = max(st.inertia)
+            st.inertia = Vector3(*[max(x, inertia_floor * top) for x in st.inertia])
         ids.append(cid)
     return ids
 

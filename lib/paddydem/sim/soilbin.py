@@ -21,6 +21,7 @@ import math
 from paddydem.sim import materials, packing
 
 SOIL = ("soil_plough", "soil_pan")
+WALL_HEADROOM = 0.3      # bin side and end walls reach this far above the soil surface [m]
 
 
 def bin_geometry(length, width, height):
@@ -99,8 +100,8 @@ def build(pk, mat_ids, height, pan_thickness, plow_pan, walls_material, length, 
     plough_ids = pk.to_bodies(mat_ids["soil_plough"], plough, color=(0.7, 0.5, 0.3))
     # walls: floor, +x end, both sides; open at x = 0 where the tiller enters
     mask = 2 | 4 | 8 | 16
-    c = (0.5 * length, 0.5 * width, 0.5 * (height + 0.3))
-    e = (0.5 * length, 0.5 * width, 0.5 * (height + 0.3))
+    c = (0.5 * length, 0.5 * width, 0.5 * (height + WALL_HEADROOM))
+    e = (0.5 * length, 0.5 * width, 0.5 * (height + WALL_HEADROOM))
     wall_ids = O.bodies.append(geom.facetBox(c, e, wallMask=mask, material=walls_material,
                                               fixed=True, wire=True, color=(0.5, 0.5, 0.5)))
     # an infinite floor plane (z = 0) under the bin and the approach zone x < 0: soil the blades

@@ -64,10 +64,15 @@ PARAMS = [
           "the bonded law has no viscous damping", "numerical"),
     Param("dt_factor", 0.3, "-", 0.01, 0.9, "time step / P-wave time step of the soil spheres",
           "numerical"),
-    Param("clump_dt_scale", 0.5, "-", 0.01, 1.0, "extra time-step factor when straw or stubble "
-          "is present (measured: 1.0 blew up with 387 straws in a 1.5 m bin, 0.5 ran)", "numerical"),
+    Param("clump_dt_scale", 0.25, "-", 0.01, 1.0, "extra time-step factor when straw or stubble "
+          "is present (measured: 0.5 blew up when a blade pinched a straw against a soil sphere, "
+          "0.25 ran; docs/tillage.md)", "numerical"),
     Param("straw_young_scale", 1.0, "-", 0.1, 1000.0, "multiplies the straw's Young's modulus "
           "(contact stiffness only; 1 = Table 3)", "numerical (see docs: straw pushed through facets)"),
+    Param("straw_inertia_floor", 0.1, "-", 0.0, 1.0, "every principal inertia of a straw clump "
+          "raised to >= this fraction of its largest (the spin about the straw's own axis, 100x "
+          "less inert, is not energy-stable; 0 = the rigid clump's inertia)",
+          "numerical (measured: free straw spun up to 2e4 rad/s; docs/tillage.md)"),
     Param("rolling", 1, "-", 0, 1, "rolling resistance (Tables 1, 3, 4 rolling friction) on",
           "seed 001 Tables 1, 3, 4", kind="int"),
     Param("fixer_period", 50, "-", 1, 10000, "steps between per-pair rolling/adhesion fixes",
@@ -75,6 +80,8 @@ PARAMS = [
     # --- straw and stubble (seed 001 §2.2-2.3) ---
     Param("straw_load_fraction", 1.0, "-", 0.0, 2.0, "straw count / seed's load (20,650 per 3 m2)",
           "seed 001 §3.2"),
+    Param("straw_length", 0.0, "m", 0.0, 4.0, "straw is laid on x in [0, straw_length) "
+          "(0 = the whole bin); straw beyond the measured zone changes no indicator", "numerical"),
     Param("stubble", 1, "-", 0, 1, "add root stubbles (12 per m2 on 0.30 m rows)",
           "seed 001 §2.2 (36 per 3 m2)", kind="int"),
     # --- mechanisms (zero = plain model) ---
@@ -87,11 +94,12 @@ PARAMS = [
     Param("rate_dependence", 0.0, "-", 0.0, 1.0, "bond strength gain per decade of blade-tip "
           "speed above 1 m/s", "mechanism switch (clay strength ~ log strain rate)", mechanism=True),
     # --- run and probes ---
-    Param("duration", 0.0, "s", 0.0, 60.0, "simulated tillage time; 0 = until the front blades "
-          "reach the bin end", "numerical"),
-    Param("window_start", 0.0, "s", 0.0, 60.0, "start of the steady torque window; 0 = auto "
-          "(last shaft's centre at x = 0.10 m)", "seed 001 §3.3.1 uses 1.8-3.8 s"),
-    Param("window_end", 0.0, "s", 0.0, 60.0, "end of the torque window; 0 = end of tillage",
+    Param("duration", 0.0, "s", 0.0, 60.0, "simulated tillage time; 0 = until the last shaft's "
+          "blades reach the bin end (a front shaft is lifted out when its blades get there)", "numerical"),
+    Param("window_start", 0.0, "s", 0.0, 60.0, "start of every shaft's steady torque window; 0 = "
+          "auto (that shaft's centre at x = 0.10 m)", "seed 001 §3.3.1 uses 1.8-3.8 s"),
+    Param("window_end", 0.0, "s", 0.0, 60.0, "end of every shaft's torque window; 0 = auto "
+          "(that shaft's blades 3 cm before the bin end)",
           "seed 001 §3.3.1"),
     Param("settle_time", 0.03, "s", 0.0, 2.0, "settling before the blades move and after",
           "numerical"),

@@ -30,7 +30,15 @@ def effective_params(params, param_source):
 
 
 def layout(p, R):
-    """Shaft start centres, depths and the run's x/t geometry."""
+    """Shaft start centres, depths, the run's end time and each shaft's torque window.
+
+    Returns (H, shafts, t_end, windows): ``shafts`` = [(name, x0, z0, depth)], ``windows`` =
+    [(t0, t1)] per shaft [s after the tiller starts]. Every shaft works from x0 < 0 (blades clear
+    of the soil) until its blades are 3 cm before the bin end; a front shaft that gets there
+    before the last one is lifted out (:meth:`blades.Tiller.update`), so the rear shaft tills the
+    whole bin the front shaft prepared and a bin only needs ~Lc + 2 R + the measured zone. A
+    shaft's steady window runs from its centre at x = 0.10 m (all its blades in the bin) to its
+    end; ``window_start`` / ``window_end`` > 0 override both ends for every shaft."""
     H = p["plough_thickness"] + (p["pan_thickness"] if p["pan_thickness"] > 0 else 0.0)
     depth_rear = p["depth"]
     ln = p["rear_offset_z"] if p["n_shafts"] == 2 else 0.0
@@ -43,16 +51,28 @@ def layout(p, R):
     shafts = [("front", x_front0, H - depth_front + R, depth_front)]
     if p["n_shafts"] == 2:
         shafts.append(("rear", x_front0 - p["rear_offset_x"], H - depth_rear + R, depth_rear))
-    x_front_end = p["length"] - R - 0.03
+    x_end = p["length"] - R - 0.03                 # shaft centre when its blades near the end wall
     v = p["forward_speed"]
-    t_end = p["duration"] if p["duration"] > 0 else (x_front_end - x_front0) / v
-    x_last0 = shafts[-1][1]
-    t_w0 = p["window_start"] if p["window_start"] > 0 else (0.10 - x_last0) / v
-    t_w1 = p["window_end"] if p["window_end"] > 0 else t_end
-    if t_w1 <= t_w0:
-        raise ValueError(f"torque window [{t_w0:.3f}, {t_w1:.3f}] s is empty: the bin is too short "
-                         f"for the last shaft to reach x = 0.10 m (length {p['length']} m)")
-    return H, shafts, t_end, (t_w0, t_w1)
+    t_end = p["duration"] if p["duration"] > 0 else (x_end - shafts[-1][1]) / v
+    windows = []
+    for name, x0, _, _ in shafts:
+        t_w0 = p["window_start"] if p["window_start"] > 0 else (0.10 - x0) / v
+        t_w1 = p["window_end"] if p["window_end"] > 0 else min(t_end, (x_end - x0) / v)
+        if t_w1 <= t_w0:
+            raise ValueError(f"torque window of the {name} shaft [{t_w0:.3f}, {t_w1:.3f}] s is empty: "
+                             f"the bin is too short for it to reach x = 0.10 m (length {p['length']} m)")
+        windows.append((t_w0, t_w1))
+    return H, shafts, t_end, windows
+
+
+def lift_times(p, shafts, R, t_end):
+    """Time [s after start] at which each shaft leaves the soil (None = stays to the end)."""
+    x_end = p["length"] - R - 0.03
+    out = []
+    for k, (_, x0, _, _) in enumerate(shafts):
+        t_lift = (x_end - x0) / p["forward_speed"]
+        out.append(t_lift if (k < len(shafts) - 1 and t_lift < t_end) else None)
+    return out
 
 
 def soften_clump_rolling(extra, mat, dt, clump_groups, loop=None, safety=0.01):
@@ -100,7 +120,7 @@ def run(params, run_rec):
     echo = print
     right, left, dims, lay = blades.load_blade_meshes()
     R = dims.rotary_radius
-    H, shaft_specs, t_end, window = layout(p, R)
+    H, shaft_specs, t_end, windows = layout(p, R)
     L, W = p["length"], p["width"]
 
     # ---- materials -----------------------------------------------------------------------
@@ -135,9 +155,11 @@ def run(params, run_rec):
     obstacles = np.column_stack([sp0, sr0])
     if stub_sph:
         obstacles = np.vstack([obstacles, np.array([s for st in stub_sph for s in st])])
-    n_straw = clumps.straw_count(L * W, p["straw_load_fraction"])
-    poses = clumps.place_straw(n_straw, (0.0, L), (0.0, W), obstacles, np.random.default_rng(p["seed"]))
-    straw_ids = clumps.add_straw(poses, mat["straw"])
+    # straw beyond the measured zone changes nothing we measure: `straw_length` lays it on [0, that)
+    straw_x1 = min(L, p["straw_length"]) if p["straw_length"] > 0 else L
+    n_straw = clumps.straw_count(straw_x1 * W, p["straw_load_fraction"])
+    poses = clumps.place_straw(n_straw, (0.0, straw_x1), (0.0, W), obstacles, np.random.default_rng(p["seed"]))
+    straw_ids = clumps.add_straw(poses, mat["straw"], inertia_floor=p["straw_inertia_floor"])
     stub_ids = [clumps.add_stubble(st, mat["stubble"]) for st in stub_sph]
     if straw_ids or stub_ids:
         O.dt *= p["clump_dt_scale"]
@@ -148,11 +170,14 @@ def run(params, run_rec):
     for k, (name, x0, z0, d) in enumerate(shaft_specs):
         til.shafts.append(blades.build_shaft(name, (x0, 0.5 * W, z0), omega, v, 0.0, W, mat["steel"],
                                              phase_offset=0.5 * k * lay.phase_step))
+    for s_, t_lift in zip(til.shafts, lift_times(p, shaft_specs, R, t_end)):
+        s_.t_lift = t_lift
     if p["frame"]:
         x_rear = shaft_specs[-1][1] - R - 0.02
         z_cover = max(s[2] for s in shaft_specs) + R + 0.03
         til.frame_ids, til.frame_engine = blades.build_frame(shaft_specs[0][1] + R + 0.02, x_rear, 0.0, W,
-                                                             H, z_cover, v, mat["steel"], p["board_gap"])
+                                                             H, z_cover, v, mat["steel"], p["board_gap"],
+                                                             z_panel=H + soilbin.WALL_HEADROOM)
 
     # ---- engines ---------------------------------------------------------------------------
     loop, extra = materials.contact_engines(mset, mat, rolling=bool(p["rolling"]), adhesion=False,
@@ -227,8 +252,7 @@ def run(params, run_rec):
     zone = (0.05, min(L - 0.05, x_last_end - R - 0.05))
     res = {"n_soil": len(soil["ids"]), "n_pan": len(soil["pan_ids"]), "n_straw": len(straw_ids),
            "n_stubble": len(stub_ids), "n_facets": len(til.all_ids()), "dt_s": O.dt,
-           "steps": n_steps, "duration_s": t_end, "window_start_s": window[0],
-           "window_end_s": window[1], "bonds_initial": bonds0,
+           "steps": n_steps, "duration_s": t_end, "bonds_initial": bonds0,
            "wall_tillage_s": wall_run, "probe_cost_s": prb.cost,
            "particle_steps_per_s": n_bodies_dyn * n_steps / max(wall_run, 1e-9),
            "n_spheres": n_spheres, "clumps_escaped": escaped, "soil_escaped": soil_out,
@@ -246,7 +270,8 @@ def run(params, run_rec):
     P_tot, P_full = 0.0, 0.0
     n_full = len(lay.blades())
     for k, s in enumerate(til.shafts):
-        T, P = tm.mean_power(prb.t, prb.torque[k], omega, window)
+        T, P = tm.mean_power(prb.t, prb.torque[k], omega, windows[k])
+        res[f"window_{s.name}_s"] = list(windows[k])
         res[f"torque_{s.name}_Nm"] = T
         res[f"power_{s.name}_W"] = P
         res[f"blades_{s.name}"] = s.n_blades
