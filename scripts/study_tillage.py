@@ -75,7 +75,34 @@ def report(summary, out, profile):
     inside = SEED_PC_BAND[0] <= pc["min"] and pc["max"] <= SEED_PC_BAND[1]
     L += ["", f"Scaled power {pc['min']:.2f} .. {pc['max']:.2f} kW: {'inside' if inside else 'OUTSIDE'} the seed's "
           f"{SEED_PC_BAND[0]}-{SEED_PC_BAND[1]} kW band (Table 10).", ""]
+    L += indicator_table(out)
     tables.atomic_write_text(out / "report.md", "\n".join(L))
+
+
+#: per-run indicators shown in the report beside the two responses (results keys of the scene)
+INDICATORS = [("r.power_front_0.9m_kW", "P front kW"), ("r.power_rear_0.9m_kW", "P rear kW"),
+              ("r.straw_burial_rate_tracked_pct", "M tracked %"), ("r.straw_left_bin_n", "straw left bin"),
+              ("r.flatness_mm", "K mm"), ("r.tillage_depth_mm", "depth mm"),
+              ("r.soil_escaped", "soil escaped"), ("r.n_soil", "soil"), ("wall_time_s", "wall s")]
+
+
+def indicator_table(out):
+    """Markdown lines: every run's other indicators (from responses.csv; columns it lacks are skipped)."""
+    import pandas as pd
+    resp = pd.read_csv(out / "responses.csv")
+    cols = [(c, h) for c, h in INDICATORS if c in resp.columns]
+    L = ["## Every run's indicators", "",
+         "M tracked = of the straws on the surface in the measured zone before and still in the bin "
+         "after, the share buried (tillage_metrics.tracked_burial); M (the seed's bin-mass rate) counts "
+         "a straw thrown out of the zone as buried.", "",
+         "| run | PC kW | M % | " + " | ".join(h for _, h in cols) + " |",
+         "|---|---|---|" + "---|" * len(cols)]
+    for _, row in resp.iterrows():
+        cells = [row.get(r.column) for r in RESPONSES] + [row[c] for c, _ in cols]
+        L.append(f"| {row['description']} | " + " | ".join(
+            "" if v is None or (isinstance(v, float) and not np.isfinite(v)) else
+            (f"{v:.2f}" if isinstance(v, float) else str(v)) for v in cells) + " |")
+    return L + [""]
 
 
 def main(argv=None):

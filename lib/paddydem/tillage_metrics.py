@@ -143,6 +143,31 @@ def burial_rate(mass_before, mass_after):
     return pooled, per
 
 
+def tracked_burial(com_before, surface_before, com_after, buried_after, zone_x, bin_x, bin_y):
+    """Per-straw burial rate [%]: of the straws on the surface in ``zone_x`` before tillage and
+    still inside the bin (``bin_x``, ``bin_y`` [m]) after it, the share now buried.
+
+    Returns (rate % or NaN if no straw qualifies, n counted, n that left the bin). Unlike the
+    seed's bin-mass rate (:func:`burial_rate`), a straw thrown out of the measured zone or out of
+    a short bin is not counted as buried: it is left out (the count that left is returned).
+
+    >>> import numpy as np
+    >>> before = np.array([[0.1, 0.05, 0.23], [0.2, 0.05, 0.23], [0.3, 0.05, 0.23]])
+    >>> after = np.array([[0.1, 0.05, 0.10], [0.5, 0.05, 0.25], [-2.0, 0.05, 0.0]])
+    >>> tracked_burial(before, [True] * 3, after, [True, False, False], (0.0, 0.4), (0, 1), (0, 0.15))
+    (50.0, 2, 1)
+    """
+    b = np.asarray(com_before, float).reshape(-1, 3)
+    a = np.asarray(com_after, float).reshape(-1, 3)
+    start = np.asarray(surface_before, bool) & (b[:, 0] >= zone_x[0]) & (b[:, 0] < zone_x[1])
+    inside = ((a[:, 0] >= bin_x[0]) & (a[:, 0] <= bin_x[1]) & (a[:, 1] >= bin_y[0])
+              & (a[:, 1] <= bin_y[1]))
+    counted = start & inside
+    n = int(counted.sum())
+    rate = 100.0 * float(np.asarray(buried_after, bool)[counted].sum()) / n if n else float("nan")
+    return rate, n, int((start & ~inside).sum())
+
+
 # ---------------------------------------------------------------------------------------------
 # tillage depth
 # ---------------------------------------------------------------------------------------------

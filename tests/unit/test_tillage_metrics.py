@@ -112,3 +112,21 @@ def test_scene_layout_depths_and_profiles():
     assert eff["n_shafts"] == 1 and eff["length"] == 0.6
     eff = sc.effective_params(dict(p, profile="smoke", n_shafts=2), {"n_shafts": "table"})
     assert eff["n_shafts"] == 2                                   # a table column wins
+
+
+def test_tracked_burial_leaves_out_straw_that_left_the_bin_and_the_zone_filter():
+    before = np.array([[0.1, 0.05, 0.23], [0.2, 0.05, 0.23], [0.3, 0.05, 0.23], [0.9, 0.05, 0.23]])
+    surf = np.array([True, True, False, True])   # the third was buried before tillage
+    after = np.array([[0.1, 0.05, 0.1], [0.2, 0.30, 0.1], [0.3, 0.05, 0.1], [0.9, 0.05, 0.1]])
+    rate, n, left = tm.tracked_burial(before, surf, after, [True] * 4, (0.0, 0.5), (0.0, 1.0), (0.0, 0.15))
+    # counted: straw 0 only (1 left sideways, 2 was not on the surface, 3 is outside the zone)
+    assert (rate, n, left) == (100.0, 1, 1)
+    # the seed's bin-mass rate counts the straw that left as buried: same 100 % here, but with
+    # straw 0 on the surface after, tracked gives 0 % where the bin-mass rate still gives 50 %
+    rate0, _, _ = tm.tracked_burial(before, surf, after, [False] * 4, (0.0, 0.5), (0.0, 1.0), (0.0, 0.15))
+    assert rate0 == 0.0
+    mb = tm.bin_masses(before, 1.0, surf, [0.0, 0.5], [0.0, 0.15])
+    ma = tm.bin_masses(after, 1.0, [True, True, False, False], [0.0, 0.5], [0.0, 0.15])
+    assert tm.burial_rate(mb, ma)[0] == 50.0
+    nan, n0, _ = tm.tracked_burial(before, [False] * 4, after, [True] * 4, (0.0, 0.5), (0.0, 1.0), (0.0, 0.15))
+    assert n0 == 0 and np.isnan(nan)

@@ -171,7 +171,7 @@ def build_shaft(name, centre0, omega, v, y_lo, y_hi, material, mesh_dir=None, ph
 
 
 def build_frame(x_front, x_rear, y_lo, y_hi, z_surface, z_cover, v, material, board_gap=0.0,
-                board_angle=30.0, z_panel=None, color=(0.7, 0.6, 0.3)):
+                board_angle=30.0, z_panel=None, color=(0.7, 0.6, 0.3), panel_material=None):
     """Hood (flat cover plate), rear levelling board and side panels, moving at v along +x.
 
     The board hangs from the cover's rear edge, inclined backwards ``board_angle`` [deg] from the
@@ -186,10 +186,11 @@ def build_frame(x_front, x_rear, y_lo, y_hi, z_surface, z_cover, v, material, bo
     from yade import O, utils
     from yade.wrapper import TranslationEngine
 
-    def quad(a, b, c, d):
-        return [utils.facet([a, b, c], material=material, color=color, fixed=True, wire=True),
-                utils.facet([a, c, d], material=material, color=color, fixed=True, wire=True)]
+    def quad(a, b, c, d, mat=material):
+        return [utils.facet([a, b, c], material=mat, color=color, fixed=True, wire=True),
+                utils.facet([a, c, d], material=mat, color=color, fixed=True, wire=True)]
     ids = []
+    panel_material = material if panel_material is None else panel_material
     zb = z_surface + board_gap
     x_board = x_rear - (z_cover - zb) * math.tan(math.radians(board_angle))   # lower edge
     # cover
@@ -203,7 +204,8 @@ def build_frame(x_front, x_rear, y_lo, y_hi, z_surface, z_cover, v, material, bo
     if zp < z_cover:
         for y in (y_lo, y_hi):
             ids += O.bodies.append(quad((x_board, y, zp), (x_front, y, zp),
-                                        (x_front, y, z_cover), (x_board, y, z_cover)))
+                                        (x_front, y, z_cover), (x_board, y, z_cover),
+                                        mat=panel_material))
     eng = TranslationEngine(translationAxis=(1, 0, 0), velocity=v, ids=ids, label="frame_tr")
     return ids, eng
 

@@ -197,6 +197,34 @@ class MaterialSet:
             sources[_key(a, b) + (prop,)] = why
         return MaterialSet(dict(self.materials), pairs, sources)
 
+    def with_copy(self, name, base, why="copy", **pair_values):
+        """New set with material ``name`` copied from ``base``, pairs included; then every pair of
+        ``name`` gets ``pair_values`` (e.g. ``static_friction=0.0``), re-checked.
+
+        Used for the frictionless side walls of a tillage slice: steel's stiffness, no friction.
+        """
+        if base not in self.materials:
+            raise MaterialDataError(f"{why}: unknown base material {base!r}")
+        if name in self.materials:
+            raise MaterialDataError(f"{why}: material {name!r} exists already")
+        mats = {k: dict(v) for k, v in self.materials.items()}
+        mats[name] = dict(mats[base])
+        pairs = {k: dict(v) for k, v in self.pairs.items()}
+        sources = dict(self.sources)
+        for (a, b), vals in self.pairs.items():
+            if base not in (a, b):
+                continue
+            other = b if a == base else a
+            for partner in ([name, base] if other == base else [other]):
+                pairs[_key(name, partner)] = dict(vals)
+        for (a, b), vals in list(pairs.items()):
+            if name in (a, b):
+                for prop, value in pair_values.items():
+                    vals[prop] = _check(why, f"{a}-{b}", prop, value,
+                                        PAIR_PROPS.get(prop, ("-",))[0], PAIR_PROPS)
+                    sources[(a, b, prop)] = why
+        return MaterialSet(mats, pairs, sources)
+
     def with_material(self, name, why="override", **props):
         """New set with some properties of one material replaced (re-checked)."""
         mats = {k: dict(v) for k, v in self.materials.items()}
@@ -373,14 +401,16 @@ def _estar(ma, mb):
 
 
 def pair_table(mset, ids, rolling=True, adhesion_scale=1.0, alpha_kr=1.0, wall_names=("steel",),
-               young_scale=1.0, wall_surface_energy=0.0):
+               young_scale=1.0, wall_surface_energy=0.0, adhesive_walls=None):
     """Per-pair numbers used by the engines: {(idA, idB): dict(en, mu, eta, kr, gamma)}.
 
     ``kr`` = alpha_kr * E* * R^3 [N m/rad] with R the pair's mean (sphere) radius (walls count as
     the particle's radius), 0 for a pair with mu_r = 0 (YADE's Mindlin law reads a zero moment
     limit as *unlimited*, so mu_r = 0 must mean no rolling stiffness); ``gamma`` = DMT gamma [J/m2] from the pair surface energy (JKR, 3/8),
-    times adhesion_scale; wall pairs use ``wall_surface_energy`` [J/m2] instead.
+    times adhesion_scale; pairs with a wall of ``adhesive_walls`` (default: every wall) use
+    ``wall_surface_energy`` [J/m2] instead, other wall pairs their data value.
     """
+    adhesive_walls = tuple(wall_names if adhesive_walls is None else adhesive_walls)
     out = {}
     names = list(ids)
     for i, a in enumerate(names):
@@ -397,7 +427,12 @@ def pair_table(mset, ids, rolling=True, adhesion_scale=1.0, alpha_kr=1.0, wall_n
             else:
                 radius = 0.5 * (ma["radius"] + mb["radius"])
             wall = a in wall_names or b in wall_names
-            se = wall_surface_energy if wall else mset.pair(a, b, "surface_energy") * adhesion_scale
+            if a in adhesive_walls or b in adhesive_walls:
+                se = wall_surface_energy
+            elif wall:
+                se = mset.pair(a, b, "surface_energy")
+            else:
+                se = mset.pair(a, b, "surface_energy") * adhesion_scale
             out[_key(ids[a], ids[b])] = dict(
                 en=mset.pair(a, b, "restitution"),
                 mu=mset.pair(a, b, "static_friction"),
@@ -457,7 +492,7 @@ class PairFixer:
 
 def contact_engines(mset, ids, rolling=True, adhesion=False, bonded=(), alpha_kr=1.0,
                     adhesion_scale=1.0, wall_surface_energy=0.0, fixer_period=10,
-                    young_scale=1.0, wall_names=("steel",), bond_now=True):
+                    young_scale=1.0, wall_names=("steel",), bond_now=True, adhesive_walls=None):
     """(InteractionLoop, [PyRunner...]) for spheres, facets and walls of the given materials.
 
     Parameters
@@ -469,6 +504,8 @@ def contact_engines(mset, ids, rolling=True, adhesion=False, bonded=(), alpha_kr
     alpha_kr : rolling stiffness factor [-], k_r = alpha_kr E* R^3
     adhesion_scale : multiplies every pair's surface energy [-] (1 = data values)
     wall_surface_energy : JKR-equivalent surface energy of particle-wall pairs [J/m2] (mechanism)
+    wall_names : materials that are walls or facets (pair radius = the particle's)
+    adhesive_walls : the walls that get ``wall_surface_energy`` (default: all of ``wall_names``)
     fixer_period : iterations between PairFixer passes [-]
     bond_now : bond the touching contacts of bonded materials at the first step (else set
         ``O.engines`` InteractionLoop's Ip2 labelled ``cohIp2``: ``cohIp2.setCohesionNow = True``
@@ -483,12 +520,14 @@ def contact_engines(mset, ids, rolling=True, adhesion=False, bonded=(), alpha_kr
                               Ip2_CohFrictMat_CohFrictMat_CohFrictPhys,
                               Law2_ScGeom6D_CohFrictPhys_CohesionMoment)
     table = pair_table(mset, ids, rolling, adhesion_scale if adhesion else 0.0, alpha_kr,
-                       wall_names, young_scale, wall_surface_energy)
+                       wall_names, young_scale, wall_surface_energy, adhesive_walls)
     en = tuple((a, b, t["en"]) for (a, b), t in table.items())
     fr = tuple((a, b, math.atan(t["mu"])) for (a, b), t in table.items())
     etas = [t["eta"] for t in table.values()]
     krs = [t["kr"] for t in table.values()
            if not (t["names"][0] in wall_names and t["names"][1] in wall_names)]
+    # a pair without rolling resistance (kr 0) is set by the fixer; it must not zero the global
+    krs = [k for k in krs if k > 0] or krs
     gammas = [t["gamma"] for t in table.values()]
     uniform = len(set(etas)) <= 1 and len(set(krs)) <= 1 and len(set(gammas)) <= 1
     # global values (used by a new contact until the next PairFixer pass): the rolling limit and

@@ -81,9 +81,20 @@ def bond_strengths(p):
     return {"soil_plough": (n, s), "soil_pan": (n * f, s * f)}
 
 
+def _wall_facet(vertices, material):
+    from yade import utils
+    return utils.facet(vertices, material=material, fixed=True, wire=True, color=(0.5, 0.5, 0.5))
+
+
 def build(pk, mat_ids, height, pan_thickness, plow_pan, walls_material, length, width,
-          exclude=None):
+          exclude=None, side_material=None, approach=0.0):
     """Append the soil spheres (minus those overlapping ``exclude`` spheres) and the bin walls.
+
+    ``side_material``: material of the two side walls (y = 0 and ``width``; default
+    ``walls_material``): a slice of a wide bin gives them a frictionless copy of steel.
+    ``approach`` [m]: the side walls also run this far before the open entry (x from -approach
+    to 0), so soil and straw the tiller throws while it enters stay in the slice instead of
+    leaving sideways (measured: without them 43 of 80 clumps left the bin, some 3 m sideways).
 
     ``exclude``: list of (x, y, z, r) (e.g. stubble roots) to carve out. Returns dict with
     ``ids``, ``pan_ids``, ``plough_ids``, ``wall_ids``, ``pos0`` {id: (x, y, z)}, ``radius`` {id: r}.
@@ -98,12 +109,20 @@ def build(pk, mat_ids, height, pan_thickness, plow_pan, walls_material, length, 
         (pan if (plow_pan and z < pan_thickness) else plough).append(s)
     pan_ids = pk.to_bodies(mat_ids["soil_pan"], pan, color=(0.45, 0.3, 0.2)) if pan else []
     plough_ids = pk.to_bodies(mat_ids["soil_plough"], plough, color=(0.7, 0.5, 0.3))
-    # walls: floor, +x end, both sides; open at x = 0 where the tiller enters
-    mask = 2 | 4 | 8 | 16
+    # walls: floor, +x end (mask 2 | 16), both sides (4 | 8); open at x = 0 where the tiller enters
     c = (0.5 * length, 0.5 * width, 0.5 * (height + WALL_HEADROOM))
     e = (0.5 * length, 0.5 * width, 0.5 * (height + WALL_HEADROOM))
-    wall_ids = O.bodies.append(geom.facetBox(c, e, wallMask=mask, material=walls_material,
-                                              fixed=True, wire=True, color=(0.5, 0.5, 0.5)))
+    side_material = walls_material if side_material is None else side_material
+    wall_ids = []
+    for mask, material in ((2 | 16, walls_material), (4 | 8, side_material)):
+        wall_ids += O.bodies.append(geom.facetBox(c, e, wallMask=mask, material=material,
+                                                  fixed=True, wire=True, color=(0.5, 0.5, 0.5)))
+    if approach > 0:
+        zt = height + WALL_HEADROOM
+        for y in (0.0, width):
+            for tri in (((-approach, y, 0.0), (0.0, y, 0.0), (0.0, y, zt)),
+                        ((-approach, y, 0.0), (0.0, y, zt), (-approach, y, zt))):
+                wall_ids.append(O.bodies.append(_wall_facet(tri, side_material)))
     # an infinite floor plane (z = 0) under the bin and the approach zone x < 0: soil the blades
     # throw backwards out of the open entry lands on it instead of falling forever
     from yade import utils

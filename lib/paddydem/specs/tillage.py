@@ -6,8 +6,9 @@ Ln (rear shaft height relative to the front shaft; negative = rear shaft lower, 
 0, -0.04, -0.08 m); the rear shaft works at ``depth`` and the front one at ``depth + Ln``.
 
 Profiles: ``profile`` presets the sizes of parameters that a table leaves at their default
-(``PROFILES`` below; a table column always wins). 'standard' = the defaults (a 0.15 m slice, two
-flanges per shaft, 1.5 m bin); 'smoke' = one shaft in a 0.6 m bin, no straw (tests, < 60 s);
+(``PROFILES`` below; a table column always wins). 'standard' = a 0.15 m slice (two flanges per
+shaft) of a 1.5 m bin, a tenth of the straw load on x 0.2-1.1 m, measured zone from x = 0.4 m, half
+the clump time step; 'smoke' = one shaft in a 0.6 m bin, no straw (tests, < 60 s);
 'paper' = the seed's full 4 m x 1 m bin with 0.9 m shafts (hours; not run here).
 """
 from paddydem.parameters import Param
@@ -15,7 +16,8 @@ from paddydem.parameters import Param
 RPM = 2 * 3.141592653589793 / 60.0
 
 PROFILES = {
-    "standard": {},
+    "standard": {"length": 1.5, "zone_start": 0.4, "straw_start": 0.2, "straw_length": 0.9,
+                 "straw_load_fraction": 0.1, "clump_dt_scale": 0.5},
     "smoke": {"n_shafts": 1, "length": 0.6, "width": 0.15, "straw_load_fraction": 0.0,
               "stubble": 0, "frame": 0, "snapshots": 0},
     "paper": {"length": 4.0, "width": 0.9, "straw_load_fraction": 1.0, "stubble": 1},
@@ -46,6 +48,10 @@ PARAMS = [
     Param("length", 1.5, "m", 0.3, 4.0, "soil bin length along travel", "numerical (seed: 4.0 m)"),
     Param("width", 0.15, "m", 0.075, 1.0, "slice width = bin width (side walls); a multiple of "
           "the 75 mm flange pitch", "numerical (seed: 1.0 m bin, 0.9 m shafts)"),
+    Param("side_wall_friction", 0.0, "-", 0.0, 1.0, "friction of the slice's side walls and "
+          "hood side panels (0 = frictionless symmetry planes standing for the neighbouring "
+          "flanges of a full-width shaft; 0.6 = steel, Table 4)",
+          "numerical (measured: 0.6 gave 2.7x the seed's centre power; docs/tillage.md)"),
     Param("packing_tile", 0.15, "m", 0.0, 4.0, "settled packing tile repeated along x/y "
           "(0 = settle the whole bin at once)", "numerical (speed; joints are weak planes)"),
     Param("plough_thickness", 0.12, "m", 0.02, 0.3, "plough layer thickness", "seed 001 §2.1"),
@@ -60,13 +66,17 @@ PARAMS = [
           "assumed, as bond_normal"),
     Param("pan_bond_factor", 2.0, "-", 1.0, 20.0, "pan bond strength / plough bond strength",
           "assumed (seed §4.2.1: pan cohesion greater than plough layer)"),
-    Param("newton_damping", 0.2, "-", 0.0, 0.9, "Cundall non-viscous damping (gravity undamped): "
-          "the bonded law has no viscous damping", "numerical"),
+    Param("newton_damping", 0.05, "-", 0.0, 0.9, "Cundall non-viscous damping (gravity undamped): "
+          "the bonded law has no viscous damping, so this is the soil's only dissipation besides "
+          "friction and bond breakage", "calibrated: the seed's centre-point power (Table 6, "
+          "15.6 kW) at the standard profile; measured 0.2 -> 31.5 kW, 0.05 -> 16.2 kW "
+          "(docs/tillage.md)"),
     Param("dt_factor", 0.3, "-", 0.01, 0.9, "time step / P-wave time step of the soil spheres",
           "numerical"),
     Param("clump_dt_scale", 0.25, "-", 0.01, 1.0, "extra time-step factor when straw or stubble "
-          "is present (measured: 0.5 blew up when a blade pinched a straw against a soil sphere, "
-          "0.25 ran; docs/tillage.md)", "numerical"),
+          "is present (measured: 0.5 blew up when a blade pinched a straw against a soil sphere "
+          "before straw_inertia_floor existed, 0.25 ran; with the floor 0.5 ran 3 of 3 straw runs "
+          "and is the standard profile's value; docs/tillage.md)", "numerical"),
     Param("straw_young_scale", 1.0, "-", 0.1, 1000.0, "multiplies the straw's Young's modulus "
           "(contact stiffness only; 1 = Table 3)", "numerical (see docs: straw pushed through facets)"),
     Param("straw_inertia_floor", 0.1, "-", 0.0, 1.0, "every principal inertia of a straw clump "
@@ -80,8 +90,10 @@ PARAMS = [
     # --- straw and stubble (seed 001 §2.2-2.3) ---
     Param("straw_load_fraction", 1.0, "-", 0.0, 2.0, "straw count / seed's load (20,650 per 3 m2)",
           "seed 001 §3.2"),
-    Param("straw_length", 0.0, "m", 0.0, 4.0, "straw is laid on x in [0, straw_length) "
-          "(0 = the whole bin); straw beyond the measured zone changes no indicator", "numerical"),
+    Param("straw_start", 0.0, "m", 0.0, 4.0, "straw is laid from this x on", "numerical"),
+    Param("straw_length", 0.0, "m", 0.0, 4.0, "straw is laid on x in [straw_start, straw_start + "
+          "straw_length) (0 = to the bin end); straw far from the measured zone changes no "
+          "indicator", "numerical"),
     Param("stubble", 1, "-", 0, 1, "add root stubbles (12 per m2 on 0.30 m rows)",
           "seed 001 §2.2 (36 per 3 m2)", kind="int"),
     # --- mechanisms (zero = plain model) ---
@@ -108,6 +120,10 @@ PARAMS = [
           "numerical"),
     Param("grid_cell", 0.02, "m", 0.005, 0.2, "cell of the surface-height grid (flatness, burial)",
           "numerical (one particle diameter)"),
+    Param("zone_start", 0.05, "m", 0.0, 4.0, "start of the measured zone (burial, flatness, depth); "
+          "it ends 5 cm behind the last shaft's blade circle at the end of the run",
+          "numerical (the entry is not steady: straw and soil thrown backwards from the first "
+          "~0.4 m land before the bin; docs/tillage.md)"),
     Param("burial_margin", 0.0, "m", 0.0, 0.05, "extra depth below the local surface (cell's "
           "highest grain top) for a straw to count as buried", "numerical (0 = plain definition)"),
     Param("snapshots", 1, "-", 0, 1, "write PNG snapshots before/after", "numerical", kind="int"),

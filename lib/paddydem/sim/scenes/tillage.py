@@ -65,6 +65,12 @@ def layout(p, R):
     return H, shafts, t_end, windows
 
 
+def approach_length(shafts, R, board=0.5):
+    """How far [m] the bin's side walls run before the entry: past the last shaft's start and
+    its hood (cover 2 cm behind the circle, board reaching ~0.2 m further back), plus margin."""
+    return -min(x0 for _, x0, _, _ in shafts) + R + board
+
+
 def lift_times(p, shafts, R, t_end):
     """Time [s after start] at which each shaft leaves the soil (None = stays to the end)."""
     x_end = p["length"] - R - 0.03
@@ -129,9 +135,15 @@ def run(params, run_rec):
         mset = mset.with_pairs({(s, "straw", "static_friction"):
                                 mset.pair(s, "straw", "static_friction") + p["straw_soil_friction_extra"]
                                 for s in soilbin.SOIL}, "straw_soil_friction_extra")
+    # the slice's side walls and hood side panels: steel's stiffness, side_wall_friction, no
+    # rolling resistance or adhesion (frictionless = a symmetry plane standing for the soil of a
+    # full-width shaft's neighbouring flanges)
+    mset = mset.with_copy("side_wall", "steel", "side_wall_friction",
+                          static_friction=p["side_wall_friction"], rolling_friction=0.0,
+                          surface_energy=0.0)
     pk = soilbin.get_packing(L, W, H, p["seed"], mset, tile=p["packing_tile"], echo=echo)
     O.reset()
-    names = ["soil_plough", "soil_pan", "straw", "stubble", "steel"]
+    names = ["soil_plough", "soil_pan", "straw", "stubble", "steel", "side_wall"]
     bonded = soilbin.bond_strengths(p)
     mat = materials.create(O, mset, names, bonded=bonded)
     if p["straw_young_scale"] != 1.0:
@@ -144,7 +156,8 @@ def run(params, run_rec):
         for xy in clumps.stubble_positions((0.05, L - 0.05), (0.0, W)):
             stub_sph.append(clumps.stubble_spheres(xy, H))
     soil = soilbin.build(pk, mat, H, p["pan_thickness"], p["plow_pan"], mat["steel"], L, W,
-                         exclude=[s for st in stub_sph for s in st])
+                         exclude=[s for st in stub_sph for s in st], side_material=mat["side_wall"],
+                         approach=approach_length(shaft_specs, R))
     O.dt = p["dt_factor"] * utils.PWaveTimeStep()      # soil spheres only (before straw)
 
     # ---- straw on the surface ------------------------------------------------------------
@@ -155,10 +168,15 @@ def run(params, run_rec):
     obstacles = np.column_stack([sp0, sr0])
     if stub_sph:
         obstacles = np.vstack([obstacles, np.array([s for st in stub_sph for s in st])])
-    # straw beyond the measured zone changes nothing we measure: `straw_length` lays it on [0, that)
-    straw_x1 = min(L, p["straw_length"]) if p["straw_length"] > 0 else L
-    n_straw = clumps.straw_count(straw_x1 * W, p["straw_load_fraction"])
-    poses = clumps.place_straw(n_straw, (0.0, straw_x1), (0.0, W), obstacles, np.random.default_rng(p["seed"]))
+    # straw far from the measured zone changes nothing we measure: it is laid on
+    # [straw_start, straw_start + straw_length) only
+    straw_x0 = min(L, p["straw_start"])
+    straw_x1 = min(L, straw_x0 + p["straw_length"]) if p["straw_length"] > 0 else L
+    if straw_x1 <= straw_x0:
+        raise ValueError(f"straw_start {straw_x0} m leaves no straw zone in a {L} m bin")
+    n_straw = clumps.straw_count((straw_x1 - straw_x0) * W, p["straw_load_fraction"])
+    poses = clumps.place_straw(n_straw, (straw_x0, straw_x1), (0.0, W), obstacles,
+                               np.random.default_rng(p["seed"]))
     straw_ids = clumps.add_straw(poses, mat["straw"], inertia_floor=p["straw_inertia_floor"])
     stub_ids = [clumps.add_stubble(st, mat["stubble"]) for st in stub_sph]
     if straw_ids or stub_ids:
@@ -177,12 +195,14 @@ def run(params, run_rec):
         z_cover = max(s[2] for s in shaft_specs) + R + 0.03
         til.frame_ids, til.frame_engine = blades.build_frame(shaft_specs[0][1] + R + 0.02, x_rear, 0.0, W,
                                                              H, z_cover, v, mat["steel"], p["board_gap"],
-                                                             z_panel=H + soilbin.WALL_HEADROOM)
+                                                             z_panel=H + soilbin.WALL_HEADROOM,
+                                                             panel_material=mat["side_wall"])
 
     # ---- engines ---------------------------------------------------------------------------
     loop, extra = materials.contact_engines(mset, mat, rolling=bool(p["rolling"]), adhesion=False,
                                             bonded=tuple(bonded), fixer_period=p["fixer_period"],
-                                            wall_surface_energy=p["blade_adhesion"])
+                                            wall_surface_energy=p["blade_adhesion"],
+                                            wall_names=("steel", "side_wall"), adhesive_walls=("steel",))
     kr_cap = soften_clump_rolling(extra, mat, O.dt, [straw_ids, stub_ids], loop)
     builtins._paddydem_tiller = til
     n_steps = int(math.ceil(t_end / O.dt))
@@ -249,7 +269,10 @@ def run(params, run_rec):
     bur_a = tm.buried(com_a, clumps.STRAW_R, grid_a, xe, ye, p["burial_margin"])
     # measured zone: soil the last shaft and the board have passed, away from the bin ends
     x_last_end = shaft_specs[-1][1] + v * t_end
-    zone = (0.05, min(L - 0.05, x_last_end - R - 0.05))
+    zone = (p["zone_start"], min(L - 0.05, x_last_end - R - 0.05))
+    if zone[1] - zone[0] <= 0.1:
+        echo(f"[tillage] warning: measured zone {zone[0]:.2f}-{zone[1]:.2f} m is shorter than 0.1 m: "
+             "no burial, flatness or depth (longer bin or smaller zone_start)")
     res = {"n_soil": len(soil["ids"]), "n_pan": len(soil["pan_ids"]), "n_straw": len(straw_ids),
            "n_stubble": len(stub_ids), "n_facets": len(til.all_ids()), "dt_s": O.dt,
            "steps": n_steps, "duration_s": t_end, "bonds_initial": bonds0,
@@ -296,6 +319,10 @@ def run(params, run_rec):
             res["straw_burial_rate_pct"] = pooled
             res["straw_surface_mass_before_kg"] = float(mb.sum())
             res["straw_surface_mass_after_kg"] = float(ma.sum())
+            rate_t, n_t, n_left = tm.tracked_burial(com_b, ~bur_b, com_a, bur_a, zone, (0.0, L), (0.0, W))
+            res["straw_burial_rate_tracked_pct"] = rate_t if n_t else None
+            res["straw_tracked_n"] = n_t
+            res["straw_left_bin_n"] = n_left
         zx = (xe[:-1] >= zone[0]) & (xe[1:] <= zone[1])
         K, Kj = tm.flatness(grid_a[zx] * 1000.0)
         res["flatness_mm"] = K
