@@ -1,7 +1,6 @@
 #!/bin/bash
 # Tillage check through yade-batch: shaft torque and power at two working depths (seed 001 scene,
-# one shaft, soil only). The Box-Behnken study (scripts/study_tillage.py) joins run_all when the
-# straw runs are stable (docs/tillage.md, "Status and known problems").
+# one shaft, soil only). The Box-Behnken study is the next step (40_tillage_study.sh).
 set -euo pipefail
 profile="$1"; jobs="$2"
 /usr/bin/python3 -m paddydem.batch tillage "data/designs/tillage_depth_$profile.table" \

@@ -112,3 +112,23 @@ def test_surface_energy_mapping():
     assert materials.dmt_pull_off(g, r, r) == pytest.approx(1.5 * math.pi * 1.86 * rstar)
     with pytest.raises(ValueError):
         materials.jkr_to_dmt_gamma(-1.0)
+
+
+def test_with_copy_makes_a_frictionless_steel_for_slice_walls():
+    m = materials.load()
+    c = m.with_copy("side_wall", "steel", "test", static_friction=0.0, rolling_friction=0.0)
+    assert c.material("side_wall")["shear_modulus"] == m.material("steel")["shear_modulus"]
+    for other in m.names():
+        assert c.pair("side_wall", other, "static_friction") == 0.0
+        assert c.pair("side_wall", other, "rolling_friction") == 0.0
+        # restitution copied from steel's pair with the same partner
+        assert c.pair("side_wall", other, "restitution") == m.pair("steel", other, "restitution")
+    assert c.pair("side_wall", "side_wall", "static_friction") == 0.0
+    assert c.pair("steel", "soil_plough", "static_friction") == 0.6      # the original is untouched
+    assert "side_wall" not in m.names()
+    with pytest.raises(materials.MaterialDataError, match="exists already"):
+        c.with_copy("side_wall", "steel")
+    with pytest.raises(materials.MaterialDataError, match="unknown base"):
+        m.with_copy("x", "glass")
+    with pytest.raises(materials.MaterialDataError, match="static_friction"):
+        m.with_copy("x", "steel", "test", static_friction=-0.1)
