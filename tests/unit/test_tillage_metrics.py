@@ -103,11 +103,14 @@ def test_scene_layout_depths_and_profiles():
     assert xf - xr == pytest.approx(p["rear_offset_x"])          # Lc
     assert zf - 0.245 == pytest.approx(H - df)                   # blade tips at the front depth
     (f0, f1), (r0, r1) = win
-    assert 0 < f0 < f1 < t_end and 0 < r0 < r1 == pytest.approx(t_end)
-    assert r0 - f0 == pytest.approx(p["rear_offset_x"] / p["forward_speed"])   # same x, later
-    assert f1 == pytest.approx(t_end - p["rear_offset_x"] / p["forward_speed"])
+    v, lc, margin = p["forward_speed"], p["rear_offset_x"], p["window_end_margin"]
+    assert 0 < f0 < f1 < t_end and 0 < r0 < r1 < t_end
+    assert r0 - f0 == pytest.approx(lc / v) and r1 - f1 == pytest.approx(lc / v)  # same x, later
+    # the windows close window_end_margin before the end wall, the run 3 cm before it
+    assert t_end - r1 == pytest.approx((margin - 0.03) / v)
+    assert p["length"] - 0.245 - (xf + v * f1) == pytest.approx(margin)
     lifts = sc.lift_times(p, shafts, 0.245, t_end)
-    assert lifts[0] == pytest.approx(f1) and lifts[1] is None     # front lifted out at its end
+    assert lifts[0] == pytest.approx(t_end - lc / v) and lifts[1] is None   # front lifted out at its end
     eff = sc.effective_params(dict(p, profile="smoke"), {"profile": "table", "depth": "table"})
     assert eff["n_shafts"] == 1 and eff["length"] == 0.6
     eff = sc.effective_params(dict(p, profile="smoke", n_shafts=2), {"n_shafts": "table"})

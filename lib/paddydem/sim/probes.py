@@ -102,8 +102,12 @@ def escaped(ids, xr, yr, zr):
 
 
 def snapshot(path, soil_pos, soil_r, straw_com, straw_buried, title, blade_vertices=None,
-             y_slab=None):
-    """Side view (x-z) and top view (x-y) PNG; straw green = buried, red = on the surface."""
+             y_slab=None, x_lim=None, y_lim=None, z_lim=None):
+    """Side view (x-z) and top view (x-y) PNG; straw green = buried, red = on the surface.
+
+    ``x_lim``, ``y_lim``, ``z_lim`` [m]: view limits (e.g. the bin and its approach); a few
+    grains thrown metres away would otherwise shrink the bin to a line. The title counts the
+    soil spheres and straws outside the view."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -123,8 +127,25 @@ def snapshot(path, soil_pos, soil_r, straw_com, straw_buried, title, blade_verti
     ax[1].set_xlabel("x [m] (travel)")
     ax[0].set_aspect("equal")
     ax[1].set_aspect("equal")
+    out_txt = ""
+    if x_lim is not None:
+        ax[0].set_xlim(*x_lim)
+        lims = [(0, x_lim), (1, y_lim), (2, z_lim)]
+
+        def outside(p):
+            p = np.asarray(p).reshape(-1, 3)
+            bad = np.zeros(len(p), bool)
+            for k, lim in lims:
+                if lim is not None:
+                    bad |= (p[:, k] < lim[0]) | (p[:, k] > lim[1])
+            return int(bad.sum())
+        out_txt = f"; outside the view: {outside(sp)} soil, {outside(straw_com) if len(straw_com) else 0} straw"
+    if y_lim is not None:
+        ax[1].set_ylim(*y_lim)
+    if z_lim is not None:
+        ax[0].set_ylim(*z_lim)
     nb = int(np.sum(straw_buried)) if len(straw_com) else 0
-    ax[0].set_title(f"{title}  (straw: {nb} buried green / {len(straw_com) - nb} on surface red)")
+    ax[0].set_title(f"{title}  (straw: {nb} buried green / {len(straw_com) - nb} on surface red{out_txt})")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

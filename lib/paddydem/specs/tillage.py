@@ -111,8 +111,12 @@ PARAMS = [
     Param("window_start", 0.0, "s", 0.0, 60.0, "start of every shaft's steady torque window; 0 = "
           "auto (that shaft's centre at x = 0.10 m)", "seed 001 §3.3.1 uses 1.8-3.8 s"),
     Param("window_end", 0.0, "s", 0.0, 60.0, "end of every shaft's torque window; 0 = auto "
-          "(that shaft's blades 3 cm before the bin end)",
+          "(that shaft's blades window_end_margin before the bin end)",
           "seed 001 §3.3.1"),
+    Param("window_end_margin", 0.15, "m", 0.0, 1.0, "auto torque windows close when a shaft's "
+          "blade circle is this far from the end wall",
+          "numerical (measured: soil piled against the end wall doubled the front torque in the "
+          "last 0.1 m; docs/tillage.md)"),
     Param("settle_time", 0.03, "s", 0.0, 2.0, "settling before the blades move and after",
           "numerical"),
     Param("probe_period", 5, "-", 1, 1000, "steps between torque samples", "numerical", kind="int"),

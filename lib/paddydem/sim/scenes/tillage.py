@@ -37,8 +37,8 @@ def layout(p, R):
     of the soil) until its blades are 3 cm before the bin end; a front shaft that gets there
     before the last one is lifted out (:meth:`blades.Tiller.update`), so the rear shaft tills the
     whole bin the front shaft prepared and a bin only needs ~Lc + 2 R + the measured zone. A
-    shaft's steady window runs from its centre at x = 0.10 m (all its blades in the bin) to its
-    end; ``window_start`` / ``window_end`` > 0 override both ends for every shaft."""
+    shaft's steady window runs from its centre at x = 0.10 m (all its blades in the bin) until its
+    blades are ``window_end_margin`` from the end wall; ``window_start`` / ``window_end`` > 0 override both ends for every shaft."""
     H = p["plough_thickness"] + (p["pan_thickness"] if p["pan_thickness"] > 0 else 0.0)
     depth_rear = p["depth"]
     ln = p["rear_offset_z"] if p["n_shafts"] == 2 else 0.0
@@ -57,7 +57,10 @@ def layout(p, R):
     windows = []
     for name, x0, _, _ in shafts:
         t_w0 = p["window_start"] if p["window_start"] > 0 else (0.10 - x0) / v
-        t_w1 = p["window_end"] if p["window_end"] > 0 else min(t_end, (x_end - x0) / v)
+        # the window closes window_end_margin before the end wall: soil the front blades throw
+        # forward piles against that wall and raised the front torque 2-3x in the last 0.1 m
+        x_w1 = p["length"] - R - p["window_end_margin"]
+        t_w1 = p["window_end"] if p["window_end"] > 0 else min(t_end, (x_w1 - x0) / v)
         if t_w1 <= t_w0:
             raise ValueError(f"torque window of the {name} shaft [{t_w0:.3f}, {t_w1:.3f}] s is empty: "
                              f"the bin is too short for it to reach x = 0.10 m (length {p['length']} m)")
@@ -234,9 +237,12 @@ def run(params, run_rec):
     grid_b = tm.surface_grid(spb, srb, xe, ye)
     com_b, m_straw = probes.straw_state(straw_ids)
     bur_b = tm.buried(com_b, clumps.STRAW_R, grid_b, xe, ye, p["burial_margin"])
+    # snapshot view: the bin and its approach (grains thrown metres away are counted, not drawn)
+    view = dict(x_lim=(-approach_length(shaft_specs, R), L + 0.3), y_lim=(-0.1, W + 0.1),
+                z_lim=(0.0, H + 0.7))
     if p["snapshots"]:
         probes.snapshot(run_rec.path("before.png"), spb, srb, com_b, bur_b, "before tillage",
-                        blades.facet_vertices(til.all_ids()))
+                        blades.facet_vertices(til.all_ids()), **view)
 
     # ---- tillage ---------------------------------------------------------------------------
     til.start(O.time)
@@ -349,7 +355,7 @@ def run(params, run_rec):
                    header=f"surface height z [m]; rows x cells from 0 step {ce} m, columns y cells (width {W} m)")
     if p["snapshots"]:
         probes.snapshot(run_rec.path("after.png"), spa, sra, com_a, bur_a, "after tillage",
-                        blades.facet_vertices(til.all_ids()))
+                        blades.facet_vertices(til.all_ids()), **view)
     with open(run_rec.path("summary.csv"), "w") as fh:
         fh.write("quantity,value\n")
         for k, val in res.items():
