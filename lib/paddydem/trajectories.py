@@ -58,6 +58,30 @@ def load_recording(path):
     return tr
 
 
+def load_run(path):
+    r"""A tillage run's ``stubble_traj.csv`` (columns t_s, stubble_id, x_m, y_m, z_m) -> dict
+    ``{"stubble_<id>": DataFrame(t, x, z)}`` sorted by time (one entry per tracked stubble).
+
+    >>> import io
+    >>> csv = io.StringIO("t_s,stubble_id,x_m,y_m,z_m\n0.0,7,0.1,0.05,0.2\n0.01,7,0.12,0.05,0.25\n")
+    >>> tr = load_run(csv)
+    >>> list(tr), tr["stubble_7"]["z"].tolist()
+    (['stubble_7'], [0.2, 0.25])
+    """
+    df = pd.read_csv(path)
+    need = ["t_s", "stubble_id", "x_m", "z_m"]
+    missing = [c for c in need if c not in df.columns]
+    if missing:
+        raise ValueError(f"{path}: no column(s) {', '.join(missing)} (a tillage run's stubble_traj.csv)")
+    out = {}
+    for sid, g in df.groupby("stubble_id"):
+        g = g.sort_values("t_s")
+        out[f"stubble_{int(sid)}"] = pd.DataFrame({"t": g["t_s"].to_numpy(float),
+                                                   "x": g["x_m"].to_numpy(float),
+                                                   "z": g["z_m"].to_numpy(float)})
+    return out
+
+
 def features(traj, z_surface, travel_sign=1.0):
     """Scenario features of one trajectory (see module docstring) [m]."""
     z, x = np.asarray(traj["z"], float), np.asarray(traj["x"], float)

@@ -64,3 +64,41 @@ def test_load_recording_converts_units_and_rejects_bad_input(tmp_path):
     nox.write_text("t,z\n0,0\n")
     with pytest.raises(ValueError, match="no column for x"):
         tj.load_recording(nox)
+
+
+def _fake_run(tmp_path):
+    """A run folder as the tillage scene writes it: record.json + stubble_traj.csv (ids 11, 12)."""
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "record.json").write_text('{"results": {"surface_height_m": 0.0}}')
+    rows = []
+    for sid, tr in ((11, carried()), (12, thrown())):
+        for t, x, z in zip(tr["t"], tr["x"], tr["z"]):
+            rows.append({"t_s": t + 0.3, "stubble_id": sid, "x_m": x, "y_m": 0.07, "z_m": z})
+    pd.DataFrame(rows).to_csv(run / "stubble_traj.csv", index=False)
+    return run
+
+
+def test_compare_script_pairs_a_recording_with_its_scenario(tmp_path, capsys):
+    import importlib.util
+    from paddydem import paths
+    spec = importlib.util.spec_from_file_location("cmp", paths.SCRIPTS / "compare_stubble_trajectories.py")
+    cmp = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(cmp)
+    run = _fake_run(tmp_path)
+    rng = np.random.default_rng(1)
+    tr = thrown()
+    rec = tmp_path / "video_1.csv"      # a video tracking in mm and ms, its own clock
+    pd.DataFrame({"t_ms": tr["t"] * 1000, "x_mm": tr["x"] * 1000 + rng.normal(0, 2, len(tr)),
+                  "z_mm": tr["z"] * 1000 + rng.normal(0, 2, len(tr))}).to_csv(rec, index=False)
+    assert cmp.main([str(run), str(rec)]) == 0
+    comp = pd.read_csv(run / "trajectory_comparison.csv")
+    assert comp.loc[0, "scenario"] == "thrown" and comp.loc[0, "simulated"] == "stubble_12"
+    assert comp.loc[0, "rho_xz"] > 0.95
+    scen = pd.read_csv(run / "trajectory_scenarios.csv").set_index("stubble")["scenario"]
+    assert scen.to_dict() == {"stubble_11": "carried", "stubble_12": "thrown"}
+    assert (run / "fig_trajectories.png").exists()
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t,x\n0,1\n")
+    assert cmp.main([str(run), str(bad)]) == 2
+    assert "no column for z" in capsys.readouterr().err
