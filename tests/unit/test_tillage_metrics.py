@@ -133,3 +133,32 @@ def test_tracked_burial_leaves_out_straw_that_left_the_bin_and_the_zone_filter()
     assert tm.burial_rate(mb, ma)[0] == 50.0
     nan, n0, _ = tm.tracked_burial(before, [False] * 4, after, [True] * 4, (0.0, 0.5), (0.0, 1.0), (0.0, 0.15))
     assert n0 == 0 and np.isnan(nan)
+
+
+def test_unstable_run_is_redone_at_half_the_time_step_and_recorded(monkeypatch):
+    """scenes.tillage.run: retry logic around one attempt (the attempt itself is replaced here;
+    the YADE scene tests run real attempts)."""
+    from paddydem import parameters
+    from paddydem.records import UnstableSimulation
+    from paddydem.sim.scenes import tillage as sc
+    calls = []
+
+    def attempt(params, run_rec, dt_scale=1.0):
+        calls.append(dt_scale)
+        if dt_scale > 0.3:
+            raise UnstableSimulation(f"soil body 7 vel 4e3 m/s at {dt_scale}")
+        return {"torque_front_Nm": 1.0}
+
+    monkeypatch.setattr(sc, "_run_once", attempt)
+    p = dict(parameters.defaults("tillage"), unstable_retries=2)
+    res = sc.run(p, None)
+    assert calls == [1.0, 0.5, 0.25]
+    assert res["dt_retry_scale"] == 0.25 and [a["dt_scale"] for a in res["unstable_attempts"]] == [1.0, 0.5]
+    calls.clear()
+    with pytest.raises(UnstableSimulation, match="after 2 attempts"):
+        sc.run(dict(p, unstable_retries=1), None)
+    assert calls == [1.0, 0.5]
+    calls.clear()
+    with pytest.raises(UnstableSimulation):
+        sc.run(dict(p, unstable_retries=0), None)
+    assert calls == [1.0]                                  # 0 = plain behaviour: no retry

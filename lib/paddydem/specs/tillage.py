@@ -117,6 +117,10 @@ PARAMS = [
           "blade circle is this far from the end wall",
           "numerical (measured: soil piled against the end wall doubled the front torque in the "
           "last 0.1 m; docs/tillage.md)"),
+    Param("unstable_retries", 1, "-", 0, 3, "an unstable run (NaN or a body faster than 50 m/s) "
+          "is redone this many times, each with half the time step; the results record every "
+          "attempt (unstable_attempts, dt_retry_scale)", "numerical (measured: 1 of 17 standard "
+          "runs blew up at clump_dt_scale 0.5; docs/tillage.md)", kind="int"),
     Param("settle_time", 0.03, "s", 0.0, 2.0, "settling before the blades move and after",
           "numerical"),
     Param("probe_period", 5, "-", 1, 1000, "steps between torque samples", "numerical", kind="int"),

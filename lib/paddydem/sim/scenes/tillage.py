@@ -116,6 +116,29 @@ def soften_clump_rolling(extra, mat, dt, clump_groups, loop=None, safety=0.01):
 
 
 def run(params, run_rec):
+    """One tillage run; an unstable attempt is redone with half the time step, up to
+    ``unstable_retries`` times (every failed attempt is listed in the results)."""
+    from paddydem.records import UnstableSimulation
+    p = effective_params(params, getattr(run_rec, "param_source", {}))
+    attempts, dt_scale = [], 1.0
+    while True:
+        try:
+            res = _run_once(params, run_rec, dt_scale)
+            break
+        except UnstableSimulation as exc:
+            attempts.append({"dt_scale": dt_scale, "reason": str(exc)})
+            if len(attempts) > p["unstable_retries"]:
+                raise UnstableSimulation(f"{exc} (after {len(attempts)} attempts, the last at "
+                                         f"{dt_scale:g} x the time step)") from exc
+            print(f"[tillage] unstable at {dt_scale:g} x the time step ({exc}); redoing the run "
+                  f"at {0.5 * dt_scale:g} x")
+            dt_scale *= 0.5
+    res["unstable_attempts"] = attempts
+    res["dt_retry_scale"] = dt_scale
+    return res
+
+
+def _run_once(params, run_rec, dt_scale=1.0):
     from yade import O, utils
     from yade.wrapper import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb,
                               Bo1_Facet_Aabb, Bo1_Wall_Aabb, NewtonIntegrator, PyRunner, VTKRecorder)
@@ -161,7 +184,7 @@ def run(params, run_rec):
     soil = soilbin.build(pk, mat, H, p["pan_thickness"], p["plow_pan"], mat["steel"], L, W,
                          exclude=[s for st in stub_sph for s in st], side_material=mat["side_wall"],
                          approach=approach_length(shaft_specs, R))
-    O.dt = p["dt_factor"] * utils.PWaveTimeStep()      # soil spheres only (before straw)
+    O.dt = dt_scale * p["dt_factor"] * utils.PWaveTimeStep()   # soil spheres only (before straw)
 
     # ---- straw on the surface ------------------------------------------------------------
     ce = p["grid_cell"]
