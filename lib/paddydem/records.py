@@ -20,8 +20,8 @@ never a folder that looks finished. ``record.json`` fields:
 ``param_source``   'table' or 'default' for each parameter
 ``seed``           random seed of the run
 ``yade_version``   YADE version string of the process that ran it
-``git_commit``     commit of this repository ('unknown' outside git), ``git_dirty`` True if the
-                   work tree had uncommitted changes
+``git_commit``     commit of this repository when the run started ('unknown' outside git), ``git_dirty``
+                   True if the work tree had uncommitted changes then
 ``table``          'path:line' of the yade-batch table line, or '' for a direct run
 ``host``, ``python``  where and with which interpreter it ran
 ``started_utc``    ISO time the run started; ``wall_time_s`` its duration [s]
@@ -193,6 +193,8 @@ class RunRecorder:
     def __enter__(self):
         self.final = self.run_root / self.description
         self.started = time.time()
+        # the code a run ran is the code at its start (a commit made while it runs is not its)
+        self.commit, self.dirty = git_commit()
         self.dir = self.run_root / TMP / f"{self.description}.{os.getpid()}"
         if self.dir.exists():
             shutil.rmtree(self.dir)
@@ -215,7 +217,7 @@ class RunRecorder:
             else:
                 reason = f"{exc_type.__name__}: {exc}"
             (self.dir / "traceback.txt").write_text("".join(traceback.format_exception(exc_type, exc, tb)))
-        commit, dirty = git_commit()
+        commit, dirty = self.commit, self.dirty
         self.record = {
             "schema": SCHEMA, "scene": self.scene, "description": self.description,
             "status": status, "reason": reason,

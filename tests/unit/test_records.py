@@ -101,3 +101,13 @@ def test_collect_cli(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "paddydem.records", str(tmp_path), "--table", str(table),
                            "--allow-missing"], capture_output=True, text=True, env=env)
     assert proc.returncode == 0 and (tmp_path / "responses.csv").read_text().startswith("description")
+
+
+def test_commit_is_the_one_at_the_start_of_the_run(tmp_path, monkeypatch):
+    """A commit made while a run runs must not be written into its record."""
+    seen = iter([("aaaa", False), ("bbbb", True)])
+    monkeypatch.setattr(records, "git_commit", lambda: next(seen))
+    with records.RunRecorder(tmp_path, "r1", "drop", {"seed": 1}, seed=1, yade_version="test") as run:
+        run.results["y_m"] = 1.0
+    rec = json.load(open(tmp_path / "r1" / "record.json"))
+    assert (rec["git_commit"], rec["git_dirty"]) == ("aaaa", False)
