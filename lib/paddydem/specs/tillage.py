@@ -51,7 +51,8 @@ PARAMS = [
     Param("side_wall_friction", 0.0, "-", 0.0, 1.0, "friction of the slice's side walls and "
           "hood side panels (0 = frictionless symmetry planes standing for the neighbouring "
           "flanges of a full-width shaft; 0.6 = steel, Table 4)",
-          "numerical (measured: 0.6 gave 2.7x the seed's centre power; docs/tillage.md)"),
+          "numerical (measured at the centre point, damping 0.2: 0.6 -> 42.4 kW, 0 -> 31.5 kW "
+          "scaled to 0.9 m; docs/tillage.md)"),
     Param("packing_tile", 0.15, "m", 0.0, 4.0, "settled packing tile repeated along x/y "
           "(0 = settle the whole bin at once)", "numerical (speed; joints are weak planes)"),
     Param("plough_thickness", 0.12, "m", 0.02, 0.3, "plough layer thickness", "seed 001 §2.1"),
@@ -68,9 +69,9 @@ PARAMS = [
           "assumed (seed §4.2.1: pan cohesion greater than plough layer)"),
     Param("newton_damping", 0.05, "-", 0.0, 0.9, "Cundall non-viscous damping (gravity undamped): "
           "the bonded law has no viscous damping, so this is the soil's only dissipation besides "
-          "friction and bond breakage", "calibrated: the seed's centre-point power (Table 6, "
-          "15.6 kW) at the standard profile; measured 0.2 -> 31.5 kW, 0.05 -> 16.2 kW "
-          "(docs/tillage.md)"),
+          "friction and bond breakage", "calibrated to the seed's centre-point power (Table 6, "
+          "15.6 kW) in a 1.0 m bin without straw: 0.2 -> 31.5 kW, 0.05 -> 16.2 kW; the standard "
+          "profile's centre then gave 24.8 +- 3.4 kW (docs/tillage.md)"),
     Param("dt_factor", 0.3, "-", 0.01, 0.9, "time step / P-wave time step of the soil spheres",
           "numerical"),
     Param("clump_dt_scale", 0.25, "-", 0.01, 1.0, "extra time-step factor when straw or stubble "
