@@ -22,6 +22,7 @@ On a cluster the same table runs under the scheduler (one array task per line, e
 import argparse
 import os
 import subprocess
+import threading
 import sys
 from pathlib import Path
 
@@ -47,6 +48,36 @@ def plan(table_path, scene, run_root, keep_failed=False):
         else:
             todo.append((lineno, row))
     return rows, done, todo, kept
+
+
+def _run_process_group(cmd, **kw):
+    """Run ``cmd`` in its own process group and wait; if we are interrupted (Ctrl-C, SIGTERM)
+    the whole group goes with us. yade-batch does not stop its running jobs when it is killed:
+    without this a stopped study left its YADE jobs running (measured, 2026-12-15)."""
+    import signal
+    proc = subprocess.Popen(cmd, start_new_session=True, **kw)
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        def _term(signum, frame):
+            raise SystemExit(128 + signum)
+        previous = signal.signal(signal.SIGTERM, _term)
+    try:
+        return proc.wait()
+    except BaseException:
+        for sig, grace in ((signal.SIGTERM, 5.0), (signal.SIGKILL, 5.0)):
+            try:
+                os.killpg(proc.pid, sig)
+            except ProcessLookupError:
+                break
+            try:
+                proc.wait(timeout=grace)
+                break
+            except subprocess.TimeoutExpired:
+                continue
+        raise
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 def run_study(scene, table_path, study, jobs=2, keep_failed=False, allow_missing=False,
@@ -87,9 +118,9 @@ def run_study(scene, table_path, study, jobs=2, keep_failed=False, allow_missing
                "--log", str(logs / "@.log"), str(pending), str(scene_script(scene))]
         echo("[batch] " + " ".join(cmd))
         with open(study_dir / "yade-batch.log", "a") as log:
-            proc = subprocess.run(cmd, env=env, stdout=log, stderr=subprocess.STDOUT,
-                                  cwd=str(study_dir))
-        echo(f"[batch] yade-batch exited {proc.returncode} (log: {study_dir / 'yade-batch.log'})")
+            returncode = _run_process_group(cmd, env=env, stdout=log, stderr=subprocess.STDOUT,
+                                            cwd=str(study_dir))
+        echo(f"[batch] yade-batch exited {returncode} (log: {study_dir / 'yade-batch.log'})")
     descriptions = [row["description"] for _, row in rows]
     df = records.collect(run_root, descriptions, allow_missing=allow_missing)
     tables.atomic_write_text(study_dir / "responses.csv", df.to_csv(index=False))

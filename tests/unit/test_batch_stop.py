@@ -1,0 +1,51 @@
+"""Stopping a study stops its jobs: yade-batch leaves running jobs behind when it is killed, so
+paddydem.batch runs it in its own process group and takes the group down with it."""
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from paddydem import paths
+
+
+def _alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    # a zombie (exited, not yet reaped by its parent) counts as gone
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().split()[2] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def test_sigterm_to_a_study_kills_the_batch_jobs(tmp_path):
+    bindir = tmp_path / "bin"
+    bindir.mkdir()
+    pidfile = tmp_path / "job.pid"
+    fake = bindir / "yade-batch"
+    # stands for yade-batch: starts a long "job" the way it does (a child of its own) and waits
+    fake.write_text(f"#!/bin/sh\nsleep 300 &\necho $! > {pidfile}\nwait\n")
+    fake.chmod(0o755)
+    env = dict(os.environ, PATH=f"{bindir}{os.pathsep}{os.environ['PATH']}",
+               PYTHONPATH=str(paths.LIB.parent))
+    code = ("from paddydem import batch; batch.run_study('drop', %r, 'stop_test', jobs=1, out_root=%r)"
+            % (str(paths.DESIGNS / "drop_smoke.table"), str(tmp_path / "out")))
+    study = subprocess.Popen([sys.executable, "-c", code], env=env, stdout=subprocess.DEVNULL,
+                             stderr=subprocess.DEVNULL)
+    for _ in range(200):
+        if pidfile.exists() and pidfile.read_text().strip():
+            break
+        time.sleep(0.05)
+    job = int(pidfile.read_text())
+    assert _alive(job)
+    study.send_signal(signal.SIGTERM)
+    assert study.wait(timeout=30) != 0
+    for _ in range(100):
+        if not _alive(job):
+            break
+        time.sleep(0.05)
+    assert not _alive(job), "the batch job outlived the study that was stopped"
