@@ -38,7 +38,8 @@ def layout(p, R):
     before the last one is lifted out (:meth:`blades.Tiller.update`), so the rear shaft tills the
     whole bin the front shaft prepared and a bin only needs ~Lc + 2 R + the measured zone. A
     shaft's steady window runs from its centre at x = 0.10 m (all its blades in the bin) until its
-    blades are ``window_end_margin`` from the end wall; ``window_start`` / ``window_end`` > 0 override both ends for every shaft."""
+    blades are ``window_end_margin`` from the end wall; ``window_start`` / ``window_end`` > 0
+    override both ends for every shaft."""
     H = p["plough_thickness"] + (p["pan_thickness"] if p["pan_thickness"] > 0 else 0.0)
     depth_rear = p["depth"]
     ln = p["rear_offset_z"] if p["n_shafts"] == 2 else 0.0
