@@ -1,6 +1,6 @@
 #!/bin/bash
 # Seed 001's Box-Behnken tillage study (scripts/study_tillage.py): 17 runs with straw and stubble,
-# ANOVA, desirability optimum and verification runs. Standard profile: ~90 min on 2 cores
+# ANOVA, desirability optimum and verification runs. Standard profile: ~2 h on 2 cores
 # (docs/tillage.md, "Measured"); the smoke profile has no straw and one shaft, so it has no
 # burial rate and no Ln: the study is skipped there.
 set -euo pipefail
