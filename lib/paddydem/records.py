@@ -217,12 +217,11 @@ class RunRecorder:
             else:
                 reason = f"{exc_type.__name__}: {exc}"
             (self.dir / "traceback.txt").write_text("".join(traceback.format_exception(exc_type, exc, tb)))
-        commit, dirty = self.commit, self.dirty
         self.record = {
             "schema": SCHEMA, "scene": self.scene, "description": self.description,
             "status": status, "reason": reason,
             "params": self.params, "param_source": self.param_source, "seed": self.seed,
-            "yade_version": self.yade_version, "git_commit": commit, "git_dirty": dirty,
+            "yade_version": self.yade_version, "git_commit": self.commit, "git_dirty": self.dirty,
             "table": self.table, "host": socket.gethostname(),
             "python": f"{platform.python_implementation()} {platform.python_version()} {sys.executable}",
             "started_utc": _dt.datetime.utcfromtimestamp(self.started).isoformat(timespec="seconds") + "Z",

@@ -182,9 +182,10 @@ def _run_once(params, run_rec, dt_scale=1.0):
     if p["stubble"]:
         for xy in clumps.stubble_positions((0.05, L - 0.05), (0.0, W)):
             stub_sph.append(clumps.stubble_spheres(xy, H))
+    approach = approach_length(shaft_specs, R)
     soil = soilbin.build(pk, mat, H, p["pan_thickness"], p["plow_pan"], mat["steel"], L, W,
                          exclude=[s for st in stub_sph for s in st], side_material=mat["side_wall"],
-                         approach=approach_length(shaft_specs, R))
+                         approach=approach)
     O.dt = dt_scale * p["dt_factor"] * utils.PWaveTimeStep()   # soil spheres only (before straw)
 
     # ---- straw on the surface ------------------------------------------------------------
@@ -262,7 +263,7 @@ def _run_once(params, run_rec, dt_scale=1.0):
     com_b, m_straw = probes.straw_state(straw_ids)
     bur_b = tm.buried(com_b, clumps.STRAW_R, grid_b, xe, ye, p["burial_margin"])
     # snapshot view: the bin and its approach (grains thrown metres away are counted, not drawn)
-    view = dict(x_lim=(-approach_length(shaft_specs, R), L + 0.3), y_lim=(-0.1, W + 0.1),
+    view = dict(x_lim=(-approach, L + 0.3), y_lim=(-0.1, W + 0.1),
                 z_lim=(0.0, H + 0.7))
     if p["snapshots"]:
         probes.snapshot(run_rec.path("before.png"), spb, srb, com_b, bur_b, "before tillage",
