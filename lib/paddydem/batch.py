@@ -84,7 +84,8 @@ def run_study(scene, table_path, study, jobs=2, keep_failed=False, allow_missing
               out_root=None, echo=print, extra_env=None):
     """Run (or resume) a study; return the collected DataFrame. See the module docstring."""
     table_path = Path(table_path)
-    study_dir = (Path(out_root) if out_root else paths.OUT) / study
+    # absolute: yade-batch runs with the study folder as its working directory
+    study_dir = ((Path(out_root) if out_root else paths.OUT) / study).resolve()
     run_root = study_dir / "runs"
     # validate before creating anything: a bad table leaves no trace
     rows, done, todo, kept = plan(table_path, scene, run_root, keep_failed)

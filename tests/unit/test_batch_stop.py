@@ -49,3 +49,24 @@ def test_sigterm_to_a_study_kills_the_batch_jobs(tmp_path):
             break
         time.sleep(0.05)
     assert not _alive(job), "the batch job outlived the study that was stopped"
+
+
+def test_relative_out_root_reaches_yade_batch(tmp_path):
+    """yade-batch runs in the study folder, so every path handed to it must be absolute: a
+    relative ``--out`` once made it look for ``out/.../pending.table`` inside itself."""
+    bindir = tmp_path / "bin"
+    bindir.mkdir()
+    seen = tmp_path / "seen.txt"
+    fake = bindir / "yade-batch"
+    # stands for yade-batch: reports whether the table it was given exists from its own cwd
+    fake.write_text("#!/bin/sh\nfor a; do last2=$last; last=$a; done\n"
+                    f"if [ -f \"$last2\" ]; then echo found > {seen}; else echo missing > {seen}; fi\n")
+    fake.chmod(0o755)
+    (tmp_path / "work").mkdir()
+    env = dict(os.environ, PATH=f"{bindir}{os.pathsep}{os.environ['PATH']}",
+               PYTHONPATH=str(paths.LIB.parent))
+    code = ("from paddydem import batch; batch.run_study('drop', %r, 'rel_test', jobs=1, "
+            "out_root='out', allow_missing=True)" % str(paths.DESIGNS / "drop_smoke.table"))
+    subprocess.run([sys.executable, "-c", code], env=env, cwd=tmp_path / "work",
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=60)
+    assert seen.read_text().strip() == "found"
