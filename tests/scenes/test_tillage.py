@@ -176,3 +176,59 @@ def test_torque_rises_with_working_depth(tmp_path):
     assert deep["power_front_W"] > shallow["power_front_W"]
     for r in (shallow, deep):
         assert r["n_soil"] > 1000 and r["blades_front"] == 4   # the smoke preset was applied
+
+
+CANTILEVER = """
+from yade import *
+from yade.wrapper import *
+import numpy as np
+from paddydem.sim import materials, clumps
+mset = materials.load()
+res = {}
+for c in COMPLIANCES:
+    O.reset()
+    mat = materials.create(O, mset, ["straw"])
+    # one flexible straw along +x, clamped at its first segment, bending under its own weight
+    groups, joints = clumps.add_flexible_straw([(np.array([0.0, 0.0, 0.1]), 0.0)], mat["straw"])
+    segs = groups[0]
+    O.bodies[segs[0]].state.blockedDOFs = "xyzXYZ"
+    young = O.materials[mat["straw"]].young
+    O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb()]),
+                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D()], [Ip2_FrictMat_FrictMat_MindlinPhys()],
+                                 [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(useIncrementalForm=True,
+                                                                            always_use_moment_law=True),
+                                  Law2_ScGeom_MindlinPhys_Mindlin()]),
+                 NewtonIntegrator(damping=0.5, gravity=(0, 0, -9.81))]
+    O.dt = min(1e-5, clumps.hinge_time_step(groups, c, young))
+    hinges = clumps.bond_straw_joints(joints, c, young)
+    O.run(int(0.3 / O.dt), True)
+    st = [O.bodies[i].state for i in segs]
+    # segment axis angles (pitch) and the hinge points (mid-way between the two joint spheres)
+    ang = []
+    for i in segs:
+        mem = sorted(O.bodies[i].shape.members.keys())
+        d = O.bodies[mem[-1]].state.pos - O.bodies[mem[0]].state.pos
+        ang.append(math.atan2(-d[2], d[0]))
+    hinge_x = [0.5 * (O.bodies[a].state.pos[0] + O.bodies[b].state.pos[0]) for a, b in joints]
+    # static moment of the segments beyond each hinge about it (gravity only)
+    moments = [sum(s.mass * 9.81 * (s.pos[0] - hx) for s in st[k + 1:]) for k, hx in enumerate(hinge_x)]
+    gap = max((O.bodies[a].state.pos - O.bodies[b].state.pos).norm() for a, b in joints)
+    res[str(c)] = {"rel_rot": [ang[k + 1] - ang[k] for k in range(len(st) - 1)], "moments": moments,
+                   "gap": gap, "n_hinges": len(hinges), "n_inter": len([i for i in O.interactions if i.isReal])}
+json.dump(res, open(OUT, "w"))
+"""
+
+
+def test_flexible_straw_bends_as_its_hinge_compliance_says(tmp_path):
+    """straw_bending: a clamped flexible straw sags under its own weight; each hinge's rotation is
+    its compliance x the static moment of the segments beyond it (rigid segments + linear
+    hinges), and ten times the compliance bends it ten times more."""
+    res = _yade_script(tmp_path, "COMPLIANCES = [100.0, 1000.0]\n" + CANTILEVER, timeout=200)
+    for c, r in ((100.0, res["100.0"]), (1000.0, res["1000.0"])):
+        assert r["n_hinges"] == 2 and r["n_inter"] == 2          # only the two hinges interact
+        for rot, m in zip(r["rel_rot"], r["moments"]):
+            assert rot > 0                                       # the tip sags (rotates down)
+            assert rot == pytest.approx(c * m, rel=0.03)
+        assert r["gap"] == pytest.approx((0.059 - 0.005) / 20, rel=0.01)   # hinges hold together
+    ratio = res["1000.0"]["rel_rot"][0] / res["100.0"]["rel_rot"][0]
+    assert ratio == pytest.approx(10.0, rel=0.05)

@@ -19,6 +19,14 @@ once, so this is an upper bound of the seed's mass). Placement: 36 per 3 m2 (12 
 0.30 m apart (y) with hills every 0.278 m along the row (x), the agronomic spacing of
 machine-transplanted rice in Jiangsu (30 cm rows; the hill spacing follows from 12 per m2).
 Soil spheres overlapping a root are removed before the root is added.
+
+Flexible straw (mechanism ``straw_bending`` of the tillage scene, 0 = the rigid clump above): the
+same 21 spheres as ``STRAW_SEGMENTS`` rigid clumps joined by elastic hinges
+(:func:`add_flexible_straw`, :func:`bond_straw_joints`) of bending compliance c [rad/(N m)]. A
+hinge between rigid segments of length l stands for a beam of flexural rigidity EI = l / c; for a
+dry rice straw (E ~ 2 GPa, 4 mm outer / 3 mm inner diameter, EI ~ 0.02 N m2) and l = 19 mm that is
+c ~ 1 rad/(N m): rigid under blade loads (1e-3 N m -> 1e-3 rad). Crushed or wet straw bends
+orders of magnitude more (c 10-1000).
 """
 import math
 import random
@@ -144,6 +152,109 @@ def add_straw(poses, material, color=(0.9, 0.8, 0.1), inertia_floor=0.0):
             st.inertia = Vector3(*[max(x, inertia_floor * top) for x in st.inertia])
         ids.append(cid)
     return ids
+
+
+STRAW_SEGMENTS = 3      # flexible straw: rigid segments of 7 spheres (19 mm) joined by hinges
+
+
+def segment_members(n=STRAW_N, segments=STRAW_SEGMENTS):
+    """Member index ranges of a straw's segments, e.g. [(0, 7), (7, 14), (14, 21)].
+
+    >>> segment_members()
+    [(0, 7), (7, 14), (14, 21)]
+    """
+    if not 1 <= segments <= n:
+        raise ValueError(f"a straw of {n} spheres cannot have {segments} segments")
+    edges = [round(k * n / segments) for k in range(segments + 1)]
+    return list(zip(edges[:-1], edges[1:]))
+
+
+def add_flexible_straw(poses, material, segments=STRAW_SEGMENTS, inertia_floor=0.0,
+                       color=(0.9, 0.8, 0.1)):
+    """Append straws made of ``segments`` rigid clumps each; returns (groups, joints).
+
+    ``groups``: per straw, its segments' clump ids (base to tip); ``joints``: per hinge, the ids
+    of the two member spheres that meet there (the last sphere of one segment and the first of
+    the next, 2.7 mm apart: they overlap, and :func:`bond_straw_joints` turns that overlap into
+    an elastic hinge). Same member positions, material and total mass as :func:`add_straw`;
+    ``inertia_floor`` as there, per segment."""
+    from yade import O, utils
+    from yade import Vector3
+    tpl, r = straw_template()
+    groups, joints = [], []
+    for centre, yaw in poses:
+        c, s = math.cos(yaw), math.sin(yaw)
+        seg_ids, last_member = [], None
+        for a, b in segment_members(len(tpl), segments):
+            sph = [utils.sphere((centre[0] + c * q[0], centre[1] + s * q[0], centre[2]), r,
+                                material=material, color=color) for q in tpl[a:b]]
+            cid, mids = O.bodies.appendClumped(sph, discretization=10)
+            if inertia_floor > 0:
+                st = O.bodies[cid].state
+                top = max(st.inertia)
+                st.inertia = Vector3(*[max(x, inertia_floor * top) for x in st.inertia])
+            if last_member is not None:
+                joints.append((last_member, mids[0]))
+            last_member = mids[-1]
+            seg_ids.append(cid)
+        groups.append(seg_ids)
+    return groups, joints
+
+
+def straw_joint_stiffness(compliance, young, radius=STRAW_R):
+    """(kn [N/m], ks [N/m], kr [N m/rad]) of a straw hinge of bending ``compliance`` [rad/(N m)].
+
+    kr = 1 / compliance (the hinge's bending moment per radian of relative rotation); kn = ks =
+    young x radius, the linear contact stiffness YADE gives two such spheres (only keeps the
+    segments together: its deflection under a blade's load is ~1e-5 m)."""
+    if compliance <= 0:
+        raise ValueError("a straw hinge needs a compliance > 0 (0 = rigid straw: no hinges)")
+    k = young * radius
+    return k, k, 1.0 / compliance
+
+
+def hinge_time_step(groups, compliance, young, safety=0.5, radius=STRAW_R):
+    """Largest time step [s] that integrates the straw hinges of ``compliance`` stably.
+
+    A hinge of bending stiffness kr between two free segments of transverse inertia I
+    oscillates at sqrt(2 kr / I), its normal spring kn at sqrt(2 kn / m) (m the segment mass);
+    leapfrog is stable to omega dt < 2, and we keep omega dt <= ``safety`` (a straw has soil
+    contacts too). For the 19 mm segments (I ~ 3e-9 kg m2) and compliance 1 rad/(N m) that is
+    1.9e-5 s; the normal springs (young x radius) allow ~4e-5 s."""
+    from yade import O
+    if compliance <= 0 or not groups:
+        return math.inf
+    kn, _, kr = straw_joint_stiffness(compliance, young, radius)
+    states = [O.bodies[i].state for g in groups for i in g]
+    inertia = min(sorted(st.inertia)[-1] for st in states)
+    mass = min(st.mass for st in states)
+    omega = max(math.sqrt(2.0 * kr / inertia), math.sqrt(2.0 * kn / mass))
+    return safety / omega
+
+
+def bond_straw_joints(joints, compliance, young, radius=STRAW_R):
+    """Make every hinge of ``joints`` an elastic, unbreakable bond; returns the interactions.
+
+    Each hinge is a ``CohFrictPhys`` interaction between the two overlapping member spheres
+    (handled by ``Law2_ScGeom6D_CohFrictPhys_CohesionMoment``, which the bonded soil installs),
+    with kr = 1 / compliance [N m/rad] against bending, no twist stiffness (the spin of a straw
+    about its own axis carries nothing we measure and is the least inert motion), no strength
+    limit, and its rest overlap as the zero of the normal force (``unp``). Call after
+    ``O.engines`` is set (``utils.createInteraction`` uses its dispatchers) and before the first
+    step (else the overlap has already been met by a Hertz contact)."""
+    from yade import O, utils
+    from yade.wrapper import CohFrictPhys
+    kn, ks, kr = straw_joint_stiffness(compliance, young, radius)
+    out = []
+    for a, b in joints:
+        i = O.interactions[a, b] if O.interactions.has(a, b) else utils.createInteraction(a, b)
+        i.phys = CohFrictPhys(kn=kn, ks=ks, kr=kr, ktw=0.0, momentRotationLaw=True,
+                              normalAdhesion=1e30, shearAdhesion=1e30, maxRollPl=-1.0,
+                              maxTwistPl=-1.0, fragile=False, cohesionBroken=False,
+                              initCohesion=False, tangensOfFrictionAngle=0.0,
+                              unp=i.geom.penetrationDepth)
+        out.append(i)
+    return out
 
 
 def stubble_positions(x_range, y_range):

@@ -70,14 +70,23 @@ def soil_state(ids):
     return np.array(ids), pos, rad
 
 
-def straw_state(clump_ids):
-    """(centres of mass (n, 3), masses (n,)) of straw clumps."""
+def straw_state(straws):
+    """(centres of mass (n, 3) [m], masses (n,) [kg]) of n straws.
+
+    ``straws``: clump ids (one rigid clump per straw) or, per straw, the list of its segments'
+    clump ids (flexible straw): the straw's centre of mass is then its segments' mass-weighted
+    mean."""
     from yade import O
-    if not clump_ids:
+    if not straws:
         return np.zeros((0, 3)), np.zeros(0)
-    pos = np.array([tuple(O.bodies[i].state.pos) for i in clump_ids])
-    m = np.array([O.bodies[i].state.mass for i in clump_ids])
-    return pos, m
+    pos, m = [], []
+    for s in straws:
+        ids = s if isinstance(s, (list, tuple)) else [s]
+        ms = np.array([O.bodies[i].state.mass for i in ids])
+        ps = np.array([tuple(O.bodies[i].state.pos) for i in ids])
+        pos.append(ms @ ps / ms.sum())
+        m.append(ms.sum())
+    return np.array(pos), np.array(m)
 
 
 def check_finite(ids, what="soil"):

@@ -147,8 +147,6 @@ def _run_once(params, run_rec, dt_scale=1.0):
     import builtins
 
     p = effective_params(params, getattr(run_rec, "param_source", {}))
-    if p["straw_bending"] != 0:
-        raise NotImplementedError("straw_bending (flexible straw) is declared but not implemented yet")
     t_wall0 = time.time()
     echo = print
     right, left, dims, lay = blades.load_blade_meshes()
@@ -205,10 +203,27 @@ def _run_once(params, run_rec, dt_scale=1.0):
     n_straw = clumps.straw_count((straw_x1 - straw_x0) * W, p["straw_load_fraction"])
     poses = clumps.place_straw(n_straw, (straw_x0, straw_x1), (0.0, W), obstacles,
                                np.random.default_rng(p["seed"]))
-    straw_ids = clumps.add_straw(poses, mat["straw"], inertia_floor=p["straw_inertia_floor"])
+    bending = p["straw_bending"]
+    if bending > 0:
+        # flexible straw: rigid segments joined by elastic hinges (clumps.add_flexible_straw)
+        straw_groups, straw_joints = clumps.add_flexible_straw(poses, mat["straw"],
+                                                               inertia_floor=p["straw_inertia_floor"])
+    else:
+        straw_groups = [[cid] for cid in clumps.add_straw(poses, mat["straw"],
+                                                          inertia_floor=p["straw_inertia_floor"])]
+        straw_joints = []
+    # every straw body (segments of a flexible straw): escape counts, rolling-stiffness cap
+    straw_ids = [cid for g in straw_groups for cid in g]
     stub_ids = [clumps.add_stubble(st, mat["stubble"]) for st in stub_sph]
     if straw_ids or stub_ids:
         O.dt *= p["clump_dt_scale"]
+    if straw_joints:
+        dt_hinge = dt_scale * clumps.hinge_time_step(straw_groups, bending,
+                                                        O.materials[mat["straw"]].young)
+        if O.dt > dt_hinge:
+            echo(f"[tillage] straw hinges (compliance {bending:g} rad/(N m)) need dt <= "
+                 f"{dt_hinge:.3g} s: time step {O.dt:.3g} -> {dt_hinge:.3g} s")
+            O.dt = dt_hinge
 
     # ---- tiller ----------------------------------------------------------------------------
     omega, v = p["rotation_speed"], p["forward_speed"]
@@ -250,17 +265,27 @@ def _run_once(params, run_rec, dt_scale=1.0):
         O.engines = O.engines + [VTKRecorder(fileName=str(run_rec.dir / "vtk" / "tillage-"),
                                              recorders=["spheres", "facets", "velocity"],
                                              virtPeriod=p["vtk_period"])]
+    if straw_joints:
+        if not any(f.__class__.__name__ == "Law2_ScGeom6D_CohFrictPhys_CohesionMoment"
+                   for f in loop.lawDispatcher.functors):
+            # unbonded soil installs no cohesive law: the hinges need it
+            from yade.wrapper import Law2_ScGeom6D_CohFrictPhys_CohesionMoment
+            loop.lawDispatcher.functors = list(loop.lawDispatcher.functors) + [
+                Law2_ScGeom6D_CohFrictPhys_CohesionMoment(always_use_moment_law=True,
+                                                          useIncrementalForm=True)]
+        clumps.bond_straw_joints(straw_joints, bending, O.materials[mat["straw"]].young)
     til.set_dead(True)
     n_settle = max(2, int(p["settle_time"] / O.dt))
     O.run(n_settle, True)
     probes.check_finite(soil["ids"])
+    # soil bonds only (the straw hinges are CohFrictPhys too)
     bonds0 = sum(1 for i in O.interactions if i.isReal and hasattr(i.phys, "cohesionBroken")
-                 and not i.phys.cohesionBroken)
+                 and not i.phys.cohesionBroken) - len(straw_joints)
 
     # ---- before ----------------------------------------------------------------------------
     _, spb, srb = probes.soil_state(soil["ids"])
     grid_b = tm.surface_grid(spb, srb, xe, ye)
-    com_b, m_straw = probes.straw_state(straw_ids)
+    com_b, m_straw = probes.straw_state(straw_groups)
     bur_b = tm.buried(com_b, clumps.STRAW_R, grid_b, xe, ye, p["burial_margin"])
     # snapshot view: the bin and its approach (grains thrown metres away are counted, not drawn)
     view = dict(x_lim=(-approach, L + 0.3), y_lim=(-0.1, W + 0.1),
@@ -273,7 +298,7 @@ def _run_once(params, run_rec, dt_scale=1.0):
     til.start(O.time)
     probe_runner.dead = False
     t_run0 = time.time()
-    echo(f"[tillage] {len(soil['ids'])} soil spheres, {len(straw_ids)} straws, {len(stub_ids)} stubbles, "
+    echo(f"[tillage] {len(soil['ids'])} soil spheres, {len(straw_groups)} straws, {len(stub_ids)} stubbles, "
          f"{len(til.all_ids())} facets, dt {O.dt:.3g} s, {n_steps} steps ({t_end:.3f} s)")
     chunk = max(100, n_steps // 40)
     done = 0
@@ -296,7 +321,7 @@ def _run_once(params, run_rec, dt_scale=1.0):
     # ---- after -----------------------------------------------------------------------------
     _, spa, sra = probes.soil_state(soil["ids"])
     grid_a = tm.surface_grid(spa, sra, xe, ye)
-    com_a, _ = probes.straw_state(straw_ids)
+    com_a, _ = probes.straw_state(straw_groups)
     bur_a = tm.buried(com_a, clumps.STRAW_R, grid_a, xe, ye, p["burial_margin"])
     # measured zone: soil the last shaft and the board have passed, away from the bin ends
     x_last_end = shaft_specs[-1][1] + v * t_end
@@ -304,7 +329,8 @@ def _run_once(params, run_rec, dt_scale=1.0):
     if zone[1] - zone[0] <= 0.1:
         echo(f"[tillage] warning: measured zone {zone[0]:.2f}-{zone[1]:.2f} m is shorter than 0.1 m: "
              "no burial, flatness or depth (longer bin or smaller zone_start)")
-    res = {"n_soil": len(soil["ids"]), "n_pan": len(soil["pan_ids"]), "n_straw": len(straw_ids),
+    res = {"n_soil": len(soil["ids"]), "n_pan": len(soil["pan_ids"]), "n_straw": len(straw_groups),
+           "n_straw_hinges": len(straw_joints),
            "n_stubble": len(stub_ids), "n_facets": len(til.all_ids()), "dt_s": O.dt,
            "steps": n_steps, "duration_s": t_end, "bonds_initial": bonds0,
            "wall_tillage_s": wall_run, "probe_cost_s": prb.cost,
@@ -314,9 +340,12 @@ def _run_once(params, run_rec, dt_scale=1.0):
            "zone_x0_m": zone[0], "zone_x1_m": zone[1], "omega_rad_s": omega,
            "rotary_radius_m": R, "surface_height_m": H}
     res.update({f"eff.{k}": p[k] for k in PROFILES[p["profile"]]})
+    hinges1 = sum(1 for a, b in straw_joints if O.interactions.has(a, b)
+                  and O.interactions[a, b].isReal)
     bonds1 = sum(1 for i in O.interactions if i.isReal and hasattr(i.phys, "cohesionBroken")
-                 and not i.phys.cohesionBroken)
+                 and not i.phys.cohesionBroken) - hinges1
     res["bonds_final"] = bonds1
+    res["straw_hinges_final"] = hinges1
 
     # torque and power
     names_sh = [s.name for s in til.shafts]
