@@ -26,6 +26,7 @@ MACHINES = {
 }
 COMMON = {"rotation_speed": 273.6 * RPM, "forward_speed": 0.6}
 SEEDS = {"smoke": [1, 2], "standard": [1, 2, 3], "paper": [1, 2, 3]}
+STRAW = {"smoke": {"straw_load_fraction": 0.2}}
 INDICATORS = [("straw_burial_rate_pct", "straw burial rate [%]", "burial_mean_pct", True),
               ("tillage_depth_mm", "tillage depth [mm]", "depth_mean_mm", True),
               ("depth_stability_pct", "depth stability [%]", "depth_stability_pct", True),
@@ -37,20 +38,27 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--profile", default="smoke", choices=("smoke", "standard", "paper"))
     ap.add_argument("-j", "--jobs", type=int, default=2)
+    ap.add_argument("--study", default=None, help="study name (default ck_vs_dt_<profile>)")
+    ap.add_argument("--redo-stale", action="store_true", help="redo finished runs made with other "
+                    "parameters (changed scene defaults); otherwise they stop the study")
     args = ap.parse_args(argv)
-    study = f"ck_vs_dt_{args.profile}"
+    study = args.study or f"ck_vs_dt_{args.profile}"
     out = paths.study_dir(study)
     rows = []
     for machine, setting in MACHINES.items():
         for s in SEEDS[args.profile]:
-            row = {"description": f"{machine}_s{s}", "seed": s, "profile": args.profile, "straw_load_fraction": 1.0}
+            row = {"description": f"{machine}_s{s}", "seed": s, "profile": args.profile}
+            # straw: the profile's own load (standard: 0.1 of the seed's on x 0.2-1.1 m); the
+            # smoke profile has none, so give it some to have a burial rate at all
+            row.update(STRAW.get(args.profile, {}))
             row.update(COMMON)
             row.update(setting)
             rows.append(row)
     columns = list(rows[0])
     tables.write(out / "compare.table", columns, rows, comment="CK vs DT, same packings (seed = packing)")
     try:
-        df = batch.run_study("tillage", out / "compare.table", study, jobs=args.jobs)
+        df = batch.run_study("tillage", out / "compare.table", study, jobs=args.jobs,
+                             redo_stale=args.redo_stale)
     except batch.STUDY_ERRORS as exc:
         return batch.report_error(exc)
     df["machine"] = df["description"].str.split("_").str[0]

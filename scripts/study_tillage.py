@@ -111,15 +111,20 @@ def main(argv=None):
     ap.add_argument("-j", "--jobs", type=int, default=None)
     ap.add_argument("--no-verify", action="store_true", help="skip the verification runs at the optimum")
     ap.add_argument("--allow-missing", action="store_true", help="analyse the runs that finished")
+    ap.add_argument("--study", default=None, help="study name: output in out/<study>/ (default "
+                    "tillage_<profile>); the verification goes to out/<study>_verify/")
+    ap.add_argument("--redo-stale", action="store_true", help="redo finished runs made with other "
+                    "parameters (changed scene defaults); otherwise they stop the study")
     args = ap.parse_args(argv)
     prof = json.loads((paths.DATA / "tillage" / "study_profiles.json").read_text())[args.profile]
     jobs = args.jobs or prof.get("jobs", 2)
-    study = f"tillage_{args.profile}"
+    study = args.study or f"tillage_{args.profile}"
     out = paths.study_dir(study)
     coded = designs.box_behnken(3, center=prof["centre"])
     rsmstudy.write_design(out / "design.table", coded, FACTORS, fixed=prof["fixed"])
     try:
-        batch.run_study("tillage", out / "design.table", study, jobs=jobs, allow_missing=args.allow_missing)
+        batch.run_study("tillage", out / "design.table", study, jobs=jobs, allow_missing=args.allow_missing,
+                        redo_stale=args.redo_stale)
         data = rsmstudy.load(out, RESPONSES)
         summary, fits = rsmstudy.analyse(data, FACTORS, RESPONSES)
         if not args.no_verify and "optimum" in summary:
@@ -127,7 +132,8 @@ def main(argv=None):
             vdir = paths.study_dir(vstudy)
             rsmstudy.verification_table(vdir / "verify.table", FACTORS, summary["optimum"]["natural"],
                                         fixed=prof["fixed"], seeds=prof["verify_seeds"])
-            vdf = batch.run_study("tillage", vdir / "verify.table", vstudy, jobs=jobs)
+            vdf = batch.run_study("tillage", vdir / "verify.table", vstudy, jobs=jobs,
+                                  redo_stale=args.redo_stale)
             summary["verification"] = {}
             for r in RESPONSES:
                 sims = vdf[r.column].astype(float)

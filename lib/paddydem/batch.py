@@ -4,7 +4,9 @@
 
 1. The table is validated against the scene's declared parameters (:mod:`paddydem.tables`); a bad
    table stops here with one line per problem and nothing is written.
-2. Runs whose record says ``ok`` are skipped; failed ones are redone (their folder is kept in
+2. Runs whose record says ``ok`` are skipped, unless their recorded parameters differ from what
+   their line gives now (a changed value or scene default): that stops the study with one line
+   (``--redo-stale`` redoes them); failed ones are redone (their folder is kept in
    ``runs/.superseded``) unless ``--keep-failed``; stale in-progress folders of dead processes are
    removed. This is how a study resumes after a crash, a ``kill -9`` or a reboot.
 3. The pending lines go to ``out/<study>/pending.table`` and yade-batch runs them, one job per core
@@ -35,19 +37,55 @@ def scene_script(scene):
     return paths.SCRIPTS / f"sim_{scene}.py"
 
 
-def plan(table_path, scene, run_root, keep_failed=False):
-    """Validate and split a study's lines into (done, todo, failed_kept); nothing is run."""
+class StaleRuns(Exception):
+    """Finished runs whose recorded parameters differ from what their table line gives now."""
+
+
+def _same(a, b):
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)):
+        return a == b or abs(a - b) <= 1e-12 * max(abs(a), abs(b))
+    return a == b
+
+
+def changed_params(record, row):
+    """{name: (recorded, now)} for the parameters a finished run was made with that its table
+    line (defaults filled in) now gives differently: a changed table value or a changed scene
+    default. Parameters the record does not know (declared since) are taken as unchanged: a new
+    mechanism's default is the plain model."""
+    got = record.get("params") or {}
+    return {k: (got[k], v) for k, v in row.items()
+            if k != "description" and k in got and not _same(got[k], v)}
+
+
+def plan(table_path, scene, run_root, keep_failed=False, redo_stale=False):
+    """Validate and split a study's lines into (done, todo, failed_kept); nothing is run.
+
+    A finished run whose parameters differ from its line's (:func:`changed_params`) is not
+    reused silently: it raises StaleRuns, or with ``redo_stale`` it is redone (the old folder is
+    kept in ``runs/.superseded``)."""
     rows = tables.validate(table_path, scene)
-    done, todo, kept = [], [], []
+    done, todo, kept, stale = [], [], [], []
     for lineno, row in rows:
         status = records.run_status(run_root, row["description"])
         if status == "ok":
+            diff = changed_params(records.read_record(Path(run_root) / row["description"]), row)
+            if diff:
+                stale.append((row["description"], diff))
+                if redo_stale:
+                    todo.append((lineno, row))
+                continue
             done.append((lineno, row))
         elif status == "failed" and keep_failed:
             kept.append((lineno, row))
         else:
             todo.append((lineno, row))
-    return rows, done, todo, kept
+    if stale and not redo_stale:
+        name, diff = stale[0]
+        what = ", ".join(f"{k} {old!r} -> {new!r}" for k, (old, new) in list(diff.items())[:3])
+        raise StaleRuns(f"{Path(run_root) / name}: finished with other parameters than its table "
+                        f"line gives now ({what}; {len(stale)} run(s) like this): use a new "
+                        f"--study, or --redo-stale to redo them (the old runs are kept)")
+    return rows, done, todo, kept, stale
 
 
 def _run_process_group(cmd, **kw):
@@ -81,22 +119,25 @@ def _run_process_group(cmd, **kw):
 
 
 def run_study(scene, table_path, study, jobs=2, keep_failed=False, allow_missing=False,
-              out_root=None, echo=print, extra_env=None):
+              out_root=None, echo=print, extra_env=None, redo_stale=False):
     """Run (or resume) a study; return the collected DataFrame. See the module docstring."""
     table_path = Path(table_path)
     # absolute: yade-batch runs with the study folder as its working directory
     study_dir = ((Path(out_root) if out_root else paths.OUT) / study).resolve()
     run_root = study_dir / "runs"
     # validate before creating anything: a bad table leaves no trace
-    rows, done, todo, kept = plan(table_path, scene, run_root, keep_failed)
+    rows, done, todo, kept, stale = plan(table_path, scene, run_root, keep_failed, redo_stale)
     run_root.mkdir(parents=True, exist_ok=True)
     stale = records.clean_stale_tmp(run_root)
     if stale:
         echo(f"[batch] removed {len(stale)} unfinished run folder(s) of dead processes: {', '.join(stale)}")
     echo(f"[batch] {study}: {len(rows)} runs in {table_path.name}; {len(done)} done, "
          f"{len(todo)} to run" + (f", {len(kept)} failed kept" if kept else ""))
+    if stale:
+        echo(f"[batch] redoing {len(stale)} run(s) made with other parameters: "
+             + ", ".join(name for name, _ in stale))
     for _, row in todo:
-        if records.run_status(run_root, row["description"]) == "failed":
+        if records.run_status(run_root, row["description"]) != "missing":
             records.supersede(run_root, row["description"])
     if todo:
         # only the original table's columns: a parameter the table left out stays a default in
@@ -130,7 +171,7 @@ def run_study(scene, table_path, study, jobs=2, keep_failed=False, allow_missing
 
 
 #: errors of a study's input or outcome that a command reports in one line each, not as a traceback
-STUDY_ERRORS = (tables.TableError, records.IncompleteStudy)
+STUDY_ERRORS = (tables.TableError, records.IncompleteStudy, StaleRuns)
 
 
 def report_error(exc):
@@ -151,12 +192,14 @@ def main(argv=None):
     ap.add_argument("--study", required=True, help="study name: output in out/<study>/")
     ap.add_argument("-j", "--jobs", type=int, default=2, help="parallel jobs (default 2: one per core)")
     ap.add_argument("--keep-failed", action="store_true", help="do not redo failed runs")
+    ap.add_argument("--redo-stale", action="store_true", help="redo finished runs whose recorded "
+                    "parameters differ from their table line (changed table or defaults)")
     ap.add_argument("--allow-missing", action="store_true", help="collect even if runs are missing/failed")
     ap.add_argument("--out", default=None, help="output root (default out/)")
     args = ap.parse_args(argv)
     try:
         run_study(args.scene, args.table, args.study, jobs=args.jobs, keep_failed=args.keep_failed,
-                  allow_missing=args.allow_missing, out_root=args.out)
+                  allow_missing=args.allow_missing, out_root=args.out, redo_stale=args.redo_stale)
     except STUDY_ERRORS as exc:
         return report_error(exc)
     except KeyError as exc:

@@ -125,3 +125,29 @@ def test_defaults_stay_defaults_in_batch_jobs(tmp_path):
     rec = json.loads((tmp_path / "o" / "dflt" / "runs" / "r1" / "record.json").read_text())
     assert rec["param_source"]["restitution"] == "table" and rec["param_source"]["seed"] == "table"
     assert rec["param_source"]["drop_height"] == "default"
+
+
+def test_finished_runs_with_other_parameters_are_not_reused(tmp_path):
+    """A finished run is skipped on resume only if it was made with the parameters its line gives
+    now: a changed value (or a changed scene default) stops the study with one line, and
+    --redo-stale redoes the run, keeping the old one."""
+    table = tmp_path / "d.table"
+    out = tmp_path / "o"
+    cmd = [sys.executable, "-m", "paddydem.batch", "drop", str(table), "--study", "st", "-j", "1",
+           "--out", str(out)]
+    table.write_text("description seed restitution\nr1 1 0.5\n")
+    first = subprocess.run(cmd, env=ENV, capture_output=True, text=True)
+    assert first.returncode == 0, first.stdout + first.stderr
+    table.write_text("description seed restitution\nr1 1 0.7\n")
+    again = subprocess.run(cmd, env=ENV, capture_output=True, text=True)
+    assert again.returncode == 1
+    err = again.stderr.strip().splitlines()
+    assert len(err) == 1 and "restitution 0.5 -> 0.7" in err[0] and "--redo-stale" in err[0], err
+    rec = json.loads((out / "st" / "runs" / "r1" / "record.json").read_text())
+    assert rec["params"]["restitution"] == 0.5                    # untouched
+    redo = subprocess.run(cmd + ["--redo-stale"], env=ENV, capture_output=True, text=True)
+    assert redo.returncode == 0, redo.stdout + redo.stderr
+    rec = json.loads((out / "st" / "runs" / "r1" / "record.json").read_text())
+    assert rec["params"]["restitution"] == 0.7
+    old = list((out / "st" / "runs" / ".superseded").glob("r1.*/record.json"))
+    assert len(old) == 1 and json.loads(old[0].read_text())["params"]["restitution"] == 0.5

@@ -111,3 +111,12 @@ def test_commit_is_the_one_at_the_start_of_the_run(tmp_path, monkeypatch):
         run.results["y_m"] = 1.0
     rec = json.load(open(tmp_path / "r1" / "record.json"))
     assert (rec["git_commit"], rec["git_dirty"]) == ("aaaa", False)
+
+
+def test_changed_params_sees_a_changed_default_and_ignores_new_parameters():
+    from paddydem.batch import changed_params
+    rec = {"params": {"seed": 1, "newton_damping": 0.05, "depth": 0.21}}
+    row = {"description": "r", "seed": 1, "newton_damping": 0.0, "depth": 0.21 + 1e-15,
+           "straw_bending": 0.0}                       # declared after the run was made
+    assert changed_params(rec, row) == {"newton_damping": (0.05, 0.0)}
+    assert changed_params(rec, dict(row, newton_damping=0.05)) == {}
