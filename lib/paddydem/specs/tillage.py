@@ -67,11 +67,12 @@ PARAMS = [
           "assumed, as bond_normal"),
     Param("pan_bond_factor", 2.0, "-", 1.0, 20.0, "pan bond strength / plough bond strength",
           "assumed (seed §4.2.1: pan cohesion greater than plough layer)"),
-    Param("newton_damping", 0.05, "-", 0.0, 0.9, "Cundall non-viscous damping (gravity undamped): "
-          "the bonded law has no viscous damping, so this is the soil's only dissipation besides "
-          "friction and bond breakage", "calibrated to the seed's centre-point power (Table 6, "
-          "15.6 kW) in a 1.0 m bin without straw: 0.2 -> 31.5 kW, 0.05 -> 16.2 kW; the standard "
-          "profile's centre then gave 24.8 +- 3.4 kW (docs/tillage.md)"),
+    Param("newton_damping", 0.0, "-", 0.0, 0.9, "Cundall non-viscous damping (gravity undamped; "
+          "0 = none: the soil then dissipates by friction and bond breakage only). It is a drag on "
+          "every accelerated grain, so it raises the blade torque", "calibrated to the seed's "
+          "centre-point power (Table 6, 15.6 kW): 1.0 m bin without straw 0.2 -> 31.5 kW, 0.05 -> "
+          "16.2 kW; standard profile (1.5 m, straw) 0.05 -> 24.8 +- 3.4 kW (5 seeds), 0 -> 16.5 / "
+          "17.5 kW (seeds 1, 2; docs/tillage.md)"),
     Param("dt_factor", 0.3, "-", 0.01, 0.9, "time step / P-wave time step of the soil spheres",
           "numerical"),
     Param("clump_dt_scale", 0.25, "-", 0.01, 1.0, "extra time-step factor when straw or stubble "
@@ -102,8 +103,12 @@ PARAMS = [
           "DMT gamma = 3/8 of it)", "mechanism switch; seed 001 gives none", mechanism=True),
     Param("straw_soil_friction_extra", 0.0, "-", -0.5, 1.0, "added to the straw-soil friction "
           "coefficient of Table 4 (0.5)", "mechanism switch", mechanism=True),
-    Param("straw_bending", 0.0, "-", 0.0, 1.0, "flexible straw (NOT IMPLEMENTED yet: non-zero "
-          "fails the run)", "mechanism switch", mechanism=True),
+    Param("straw_bending", 0.0, "rad/(N m)", 0.0, 1e4, "flexible straw: bending compliance of "
+          "the hinges joining each straw's 3 rigid segments (19 mm; a beam of flexural rigidity "
+          "EI = 0.019 m / compliance); 0 = rigid 21-sphere clump. Dry rice straw ~1 (EI ~ 0.02 "
+          "N m2), crushed or wet straw 10-1000. Stiff hinges shorten the time step "
+          "(clumps.hinge_time_step: 1.9e-5 s at 1)", "mechanism switch (clumps.py)",
+          mechanism=True),
     Param("rate_dependence", 0.0, "-", 0.0, 1.0, "bond strength gain per decade of blade-tip "
           "speed above 1 m/s", "mechanism switch (clay strength ~ log strain rate)", mechanism=True),
     # --- run and probes ---
