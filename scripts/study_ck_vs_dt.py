@@ -34,6 +34,41 @@ INDICATORS = [("straw_burial_rate_pct", "straw burial rate [%]", "burial_mean_pc
               ("power_total_0.9m_kW", "power scaled to 0.9 m [kW]", None, False)]
 
 
+def compare(df, profile):
+    """(comparison DataFrame, report lines) of collected CK / DT runs beside Table 13.
+
+    ``df``: the study's responses (``description`` ``CK_s<seed>`` / ``DT_s<seed>``, result
+    columns ``r.<indicator>``). Comparison columns: indicator, machine, mean, sd (ddof 1), n (runs
+    with a value), letter (Fisher LSD at alpha 0.05 over the seeds as repeats; '' when a machine
+    has fewer than 2 values)."""
+    df = df.copy()
+    df["machine"] = df["description"].str.split("_").str[0]
+    field = paperdata.load_table("table13_field").set_index("treatment")
+    out_rows, L = [], [f"# CK vs DT in the same soil bin (profile {profile}), beside seed 001 Table 13", "",
+                       "Mean +- sd over packings (seeds); letters: Fisher LSD at alpha 0.05 over the seeds as repeats "
+                       "(the seed's letters: field trial, n = 3 runs).", "",
+                       "| indicator | CK (ours) | DT (ours) | CK (field) | DT (field) |", "|---|---|---|---|---|"]
+    for col, label, field_col, high_is_a in INDICATORS:
+        c = f"r.{col}"
+        if c not in df:
+            L.append(f"| {label} | n/a | n/a | | |")
+            continue
+        groups = {m: df.loc[df["machine"] == m, c].dropna().astype(float).to_numpy() for m in MACHINES}
+        letters = {m: "" for m in MACHINES}
+        if all(len(g) >= 2 for g in groups.values()):
+            summary, _ = fieldstats.lsd_letters(groups, descending=high_is_a)
+            letters = dict(zip(summary["treatment"], summary["letter"]))
+        cells = []
+        for m in MACHINES:
+            g = groups[m]
+            cells.append(f"{g.mean():.2f} +- {g.std(ddof=1) if len(g) > 1 else 0:.2f} {letters[m]}" if len(g) else "n/a")
+            out_rows.append({"indicator": col, "machine": m, "mean": g.mean() if len(g) else np.nan,
+                             "sd": g.std(ddof=1) if len(g) > 1 else np.nan, "n": len(g), "letter": letters[m]})
+        fc = [f"{field.loc[m, field_col]}" if field_col else "" for m in MACHINES]
+        L.append(f"| {label} | {cells[0]} | {cells[1]} | {fc[0]} | {fc[1]} |")
+    return pd.DataFrame(out_rows), L
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--profile", default="smoke", choices=("smoke", "standard", "paper"))
@@ -61,31 +96,8 @@ def main(argv=None):
                              redo_stale=args.redo_stale)
     except batch.STUDY_ERRORS as exc:
         return batch.report_error(exc)
-    df["machine"] = df["description"].str.split("_").str[0]
-    field = paperdata.load_table("table13_field").set_index("treatment")
-    out_rows, L = [], [f"# CK vs DT in the same soil bin (profile {args.profile}), beside seed 001 Table 13", "",
-                       "Mean +- sd over packings (seeds); letters: Fisher LSD at alpha 0.05 over the seeds as repeats "
-                       "(the seed's letters: field trial, n = 3 runs).", "",
-                       "| indicator | CK (ours) | DT (ours) | CK (field) | DT (field) |", "|---|---|---|---|---|"]
-    for col, label, field_col, high_is_a in INDICATORS:
-        c = f"r.{col}"
-        if c not in df:
-            L.append(f"| {label} | n/a | n/a | | |")
-            continue
-        groups = {m: df.loc[df["machine"] == m, c].dropna().astype(float).to_numpy() for m in MACHINES}
-        letters = {m: "" for m in MACHINES}
-        if all(len(g) >= 2 for g in groups.values()):
-            summary, _ = fieldstats.lsd_letters(groups, descending=high_is_a)
-            letters = dict(zip(summary["treatment"], summary["letter"]))
-        cells = []
-        for m in MACHINES:
-            g = groups[m]
-            cells.append(f"{g.mean():.2f} +- {g.std(ddof=1) if len(g) > 1 else 0:.2f} {letters[m]}" if len(g) else "n/a")
-            out_rows.append({"indicator": col, "machine": m, "mean": g.mean() if len(g) else np.nan,
-                             "sd": g.std(ddof=1) if len(g) > 1 else np.nan, "n": len(g), "letter": letters[m]})
-        fc = [f"{field.loc[m, field_col]}" if field_col else "" for m in MACHINES]
-        L.append(f"| {label} | {cells[0]} | {cells[1]} | {fc[0]} | {fc[1]} |")
-    tables.atomic_write_text(out / "comparison.csv", pd.DataFrame(out_rows).to_csv(index=False))
+    out_rows, L = compare(df, args.profile)
+    tables.atomic_write_text(out / "comparison.csv", out_rows.to_csv(index=False))
     tables.atomic_write_text(out / "report.md", "\n".join(L) + "\n")
     print(f"[ck_vs_dt] -> {out / 'report.md'}")
     return 0

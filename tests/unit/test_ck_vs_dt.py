@@ -1,0 +1,40 @@
+"""scripts/study_ck_vs_dt.py's comparison of CK and DT runs (Table 13 style), on synthetic records."""
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _script():
+    spec = importlib.util.spec_from_file_location("study_ck_vs_dt", ROOT / "scripts" / "study_ck_vs_dt.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_compare_means_sd_and_letters():
+    mod = _script()
+    df = pd.DataFrame({
+        "description": ["CK_s1", "CK_s2", "CK_s3", "DT_s1", "DT_s2", "DT_s3"],
+        # burial: DT clearly higher (letters differ); power: same within the scatter
+        "r.straw_burial_rate_pct": [60.0, 62.0, 61.0, 90.0, 91.0, 92.0],
+        "r.power_total_0.9m_kW": [10.0, 14.0, 12.0, 11.0, 15.0, 13.0],
+        "r.tillage_depth_mm": [115.0, 118.0, np.nan, 205.0, 210.0, 212.0],
+    })
+    rows, lines = mod.compare(df, "standard")
+    b = rows[rows.indicator == "straw_burial_rate_pct"].set_index("machine")
+    assert b.loc["CK", "mean"] == pytest.approx(61.0) and b.loc["DT", "mean"] == pytest.approx(91.0)
+    assert b.loc["CK", "sd"] == pytest.approx(1.0) and b.loc["DT", "n"] == 3
+    assert b.loc["DT", "letter"] == "a" and b.loc["CK", "letter"] == "b"
+    p = rows[rows.indicator == "power_total_0.9m_kW"].set_index("machine")
+    assert p.loc["CK", "letter"] == p.loc["DT", "letter"] == "a"
+    d = rows[rows.indicator == "tillage_depth_mm"].set_index("machine")
+    assert d.loc["CK", "n"] == 2                       # a missing value is left out, not averaged
+    # a column the runs do not have is reported n/a, and the field values stand beside ours
+    assert any(l.startswith("| depth stability") and "n/a" in l for l in lines)
+    burial = next(l for l in lines if l.startswith("| straw burial"))
+    assert "61.00 +- 1.00 b" in burial and "91.00 +- 1.00 a" in burial
