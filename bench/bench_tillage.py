@@ -3,6 +3,7 @@
 
     PYTHONPATH=lib /usr/bin/python3 bench/bench_tillage.py [--profile smoke] [--skip-quick]
                                                          [--skip-parallel] [--duration 0.4]
+                                                         [--engine-timing]
 
 Prints
   1. particle-steps per second of the tillage scene at -j1 (aim >= 2.0 M), beside YADE's own
@@ -11,7 +12,8 @@ Prints
      probes every 100,000 steps (A/B wall time), and the time spent inside the probe callback
      (aim <= 10 %);
   3. throughput of 2 simultaneous jobs vs 1 (aim >= 1.8x). Run this part only on an otherwise
-     idle machine (--skip-parallel otherwise).
+     idle machine (--skip-parallel otherwise);
+  4. with --engine-timing, YADE's per-engine timing of one more run (bench/timed_job.py).
 Each run is a real job of scripts/sim_tillage.py in a temporary run root, one thread each.
 """
 import argparse
@@ -28,13 +30,14 @@ ROOT = Path(__file__).resolve().parents[1]
 YADE = ROOT / "scripts" / "yade-quiet"
 
 
-def job(tmp, desc, cols, wait=True):
+def job(tmp, desc, cols, wait=True, script=None, env_extra=None):
     table = Path(tmp) / f"{desc}.table"
     table.write_text("description " + " ".join(cols) + "\n" + desc + " " +
                      " ".join(repr(v) for v in cols.values()) + "\n")
     env = dict(os.environ, YADE_BATCH=f"{table}:2", PADDYDEM_RUN_ROOT=str(Path(tmp) / "runs"),
-               OMP_NUM_THREADS="1", PADDYDEM_FORCE="1")
-    p = subprocess.Popen(["nice", str(YADE), "--threads=1", "-x", str(ROOT / "scripts" / "sim_tillage.py")],
+               OMP_NUM_THREADS="1", PADDYDEM_FORCE="1", **(env_extra or {}))
+    script = script or ROOT / "scripts" / "sim_tillage.py"
+    p = subprocess.Popen(["nice", str(YADE), "--threads=1", "-x", str(script)],
                          env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     return (p, Path(tmp) / "runs" / desc / "record.json")
 
@@ -71,6 +74,8 @@ def main():
     ap.add_argument("--duration", type=float, default=0.0, help="simulated time [s] (0 = scene default)")
     ap.add_argument("--skip-quick", action="store_true")
     ap.add_argument("--skip-parallel", action="store_true")
+    ap.add_argument("--engine-timing", action="store_true", help="one more run with YADE's engine "
+                    "timing (O.timingEnabled): where the wall time goes, engine by engine")
     a = ap.parse_args()
     base = {"profile": a.profile, "seed": 1}
     if a.duration > 0:
@@ -97,6 +102,16 @@ def main():
         ovh_in = r1["probe_cost_s"] / r1["wall_tillage_s"] * 100
         print(f"  probe overhead: A/B {ovh_ab:+.1f} % of wall time, inside callback {ovh_in:.1f} % "
               "(aim <= 10 %)")
+        if a.engine_timing:
+            tj = Path(tmp) / "timing.json"
+            finish(job(tmp, "timed", dict(base), script=ROOT / "bench" / "timed_job.py",
+                       env_extra={"PADDYDEM_TIMING_OUT": str(tj)}))
+            rows = json.loads(tj.read_text())
+            total = sum(r["time_s"] for r in rows) or 1.0
+            print("  engine timing (YADE O.timingEnabled; settling and tillage together):")
+            for r in sorted(rows, key=lambda r: -r["time_s"]):
+                print(f"    {r['engine']:<28} {r['count']:>8} calls {r['time_s']:>9.2f} s "
+                      f"{100 * r['time_s'] / total:5.1f} %")
         if not a.skip_parallel:
             t0 = time.time()
             finish(job(tmp, "single", dict(base)))
