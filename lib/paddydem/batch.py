@@ -126,16 +126,16 @@ def run_study(scene, table_path, study, jobs=2, keep_failed=False, allow_missing
     study_dir = ((Path(out_root) if out_root else paths.OUT) / study).resolve()
     run_root = study_dir / "runs"
     # validate before creating anything: a bad table leaves no trace
-    rows, done, todo, kept, stale = plan(table_path, scene, run_root, keep_failed, redo_stale)
+    rows, done, todo, kept, changed = plan(table_path, scene, run_root, keep_failed, redo_stale)
     run_root.mkdir(parents=True, exist_ok=True)
     stale = records.clean_stale_tmp(run_root)
     if stale:
         echo(f"[batch] removed {len(stale)} unfinished run folder(s) of dead processes: {', '.join(stale)}")
     echo(f"[batch] {study}: {len(rows)} runs in {table_path.name}; {len(done)} done, "
          f"{len(todo)} to run" + (f", {len(kept)} failed kept" if kept else ""))
-    if stale:
-        echo(f"[batch] redoing {len(stale)} run(s) made with other parameters: "
-             + ", ".join(name for name, _ in stale))
+    if changed:
+        echo(f"[batch] redoing {len(changed)} run(s) made with other parameters: "
+             + ", ".join(name for name, _ in changed))
     for _, row in todo:
         if records.run_status(run_root, row["description"]) != "missing":
             records.supersede(run_root, row["description"])

@@ -147,6 +147,7 @@ def test_finished_runs_with_other_parameters_are_not_reused(tmp_path):
     assert rec["params"]["restitution"] == 0.5                    # untouched
     redo = subprocess.run(cmd + ["--redo-stale"], env=ENV, capture_output=True, text=True)
     assert redo.returncode == 0, redo.stdout + redo.stderr
+    assert "redoing 1 run(s) made with other parameters: r1" in redo.stdout
     rec = json.loads((out / "st" / "runs" / "r1" / "record.json").read_text())
     assert rec["params"]["restitution"] == 0.7
     old = list((out / "st" / "runs" / ".superseded").glob("r1.*/record.json"))
