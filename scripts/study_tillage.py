@@ -57,7 +57,9 @@ def report(summary, out, profile):
         L += ["", f"Reduced model (backward elimination, hierarchical): `{s['reduced']['equation_coded']}`", "",
               "Main effects vs the seed: " + ", ".join(
                   f"{k} {'+' if v['sign'] > 0 else '-'} (p {v['p']:.3g}; seed {'+' if SEED_SIGNS[r.name][k] > 0 else '-'}"
-                  f"{'' if v['sign'] == SEED_SIGNS[r.name][k] else ', DIFFERS'})" for k, v in s["main_effects"].items()), ""]
+                  f"{'' if v['sign'] == SEED_SIGNS[r.name][k] else ', DIFFERS'}"
+                  f"{'' if v['p'] < 0.05 else ', not significant at 0.05'})"
+                  for k, v in s["main_effects"].items()), ""]
     if "optimum" in summary:
         o = summary["optimum"]
         su = seed_units(o["natural"])
