@@ -215,6 +215,13 @@ for c in COMPLIANCES:
     gap = max((O.bodies[a].state.pos - O.bodies[b].state.pos).norm() for a, b in joints)
     res[str(c)] = {"rel_rot": [ang[k + 1] - ang[k] for k in range(len(st) - 1)], "moments": moments,
                    "gap": gap, "n_hinges": len(hinges), "n_inter": len([i for i in O.interactions if i.isReal])}
+# mass: the segments of a flexible straw weigh what the rigid straw does
+O.reset()
+mat = materials.create(O, mset, ["straw"])
+rigid = clumps.add_straw([(np.array([0.0, 0.0, 0.1]), 0.0)], mat["straw"])
+groups, _ = clumps.add_flexible_straw([(np.array([0.0, 0.1, 0.1]), 0.0)], mat["straw"])
+res["mass_rigid"] = O.bodies[rigid[0]].state.mass
+res["mass_flexible"] = sum(O.bodies[i].state.mass for i in groups[0])
 json.dump(res, open(OUT, "w"))
 """
 
@@ -232,3 +239,5 @@ def test_flexible_straw_bends_as_its_hinge_compliance_says(tmp_path):
         assert r["gap"] == pytest.approx((0.059 - 0.005) / 20, rel=0.01)   # hinges hold together
     ratio = res["1000.0"]["rel_rot"][0] / res["100.0"]["rel_rot"][0]
     assert ratio == pytest.approx(10.0, rel=0.05)
+    # without the overlap correction the segments would weigh 3.4 % more
+    assert res["mass_flexible"] == pytest.approx(res["mass_rigid"], rel=0.01)

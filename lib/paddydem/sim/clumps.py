@@ -146,12 +146,17 @@ def add_straw(poses, material, color=(0.9, 0.8, 0.1), inertia_floor=0.0):
         sph = [utils.sphere((centre[0] + c * p[0], centre[1] + s * p[0], centre[2]), r,
                             material=material, color=color) for p in tpl]
         cid, _ = O.bodies.appendClumped(sph, discretization=10)
-        if inertia_floor > 0:
-            st = O.bodies[cid].state
-            top = max(st.inertia)
-            st.inertia = Vector3(*[max(x, inertia_floor * top) for x in st.inertia])
+        _floor_inertia(O.bodies[cid].state, inertia_floor)
         ids.append(cid)
     return ids
+
+
+def _floor_inertia(state, floor):
+    """Raise every principal inertia of a clump's ``state`` to >= ``floor`` x its largest."""
+    if floor > 0:
+        from yade import Vector3
+        top = max(state.inertia)
+        state.inertia = Vector3(*[max(x, floor * top) for x in state.inertia])
 
 
 STRAW_SEGMENTS = 3      # flexible straw: rigid segments of 7 spheres (19 mm) joined by hinges
@@ -169,6 +174,19 @@ def segment_members(n=STRAW_N, segments=STRAW_SEGMENTS):
     return list(zip(edges[:-1], edges[1:]))
 
 
+def chain_volume(n, r, dx):
+    """Exact volume [m3] of the union of ``n`` spheres of radius ``r`` [m] on a line ``dx`` [m]
+    apart, r < dx < 2 r (only neighbours overlap): n spheres minus (n - 1) lenses.
+
+    >>> round(chain_volume(2, 1.0, 1.0) / (4 / 3 * math.pi), 4)   # two unit spheres 1 apart
+    1.6875
+    """
+    if not r <= dx < 2 * r:
+        raise ValueError(f"chain_volume needs r <= dx < 2 r (got r {r}, dx {dx})")
+    lens = math.pi * (4 * r + dx) * (2 * r - dx) ** 2 / 12.0
+    return n * 4.0 / 3.0 * math.pi * r ** 3 - (n - 1) * lens
+
+
 def add_flexible_straw(poses, material, segments=STRAW_SEGMENTS, inertia_floor=0.0,
                        color=(0.9, 0.8, 0.1)):
     """Append straws made of ``segments`` rigid clumps each; returns (groups, joints).
@@ -176,23 +194,31 @@ def add_flexible_straw(poses, material, segments=STRAW_SEGMENTS, inertia_floor=0
     ``groups``: per straw, its segments' clump ids (base to tip); ``joints``: per hinge, the ids
     of the two member spheres that meet there (the last sphere of one segment and the first of
     the next, 2.7 mm apart: they overlap, and :func:`bond_straw_joints` turns that overlap into
-    an elastic hinge). Same member positions, material and total mass as :func:`add_straw`;
-    ``inertia_floor`` as there, per segment."""
+    an elastic hinge). Same member positions and material as :func:`add_straw`, and the same
+    total mass: each segment's mass and inertia are scaled by the ratio of the straw's union
+    volume to the sum of its segments' (:func:`chain_volume`: 0.967 for 3 segments; the hinge
+    overlaps would otherwise count twice); ``inertia_floor`` as there, per segment."""
     from yade import O, utils
-    from yade import Vector3
     tpl, r = straw_template()
+    dx = float(tpl[1, 0] - tpl[0, 0])
+    ranges = segment_members(len(tpl), segments)
+    # union volumes of chains of spheres (overlap lenses between neighbours only: dx > r)
+    mass_scale = (chain_volume(len(tpl), r, dx)
+                  / sum(chain_volume(b - a, r, dx) for a, b in ranges))
     groups, joints = [], []
     for centre, yaw in poses:
         c, s = math.cos(yaw), math.sin(yaw)
         seg_ids, last_member = [], None
-        for a, b in segment_members(len(tpl), segments):
+        for a, b in ranges:
             sph = [utils.sphere((centre[0] + c * q[0], centre[1] + s * q[0], centre[2]), r,
                                 material=material, color=color) for q in tpl[a:b]]
             cid, mids = O.bodies.appendClumped(sph, discretization=10)
-            if inertia_floor > 0:
-                st = O.bodies[cid].state
-                top = max(st.inertia)
-                st.inertia = Vector3(*[max(x, inertia_floor * top) for x in st.inertia])
+            # the sphere pair at a hinge overlaps and each segment counts its half: scale the
+            # segments to the rigid straw's mass (the union counts each overlap once)
+            st = O.bodies[cid].state
+            st.mass *= mass_scale
+            st.inertia = st.inertia * mass_scale
+            _floor_inertia(st, inertia_floor)
             if last_member is not None:
                 joints.append((last_member, mids[0]))
             last_member = mids[-1]
