@@ -111,6 +111,14 @@ def test_scene_layout_depths_and_profiles():
     assert p["length"] - 0.245 - (xf + v * f1) == pytest.approx(margin)
     lifts = sc.lift_times(p, shafts, 0.245, t_end)
     assert lifts[0] == pytest.approx(t_end - lc / v) and lifts[1] is None   # front lifted out at its end
+    # the other reading of Ln: the front shaft at a fixed depth, the rear one Ln below it
+    _, shafts, _, _ = sc.layout(dict(p, front_depth=0.13, rear_offset_z=-0.08), 0.245)
+    (_, _, zf, df), (_, _, zr, dr) = shafts
+    assert df == pytest.approx(0.13) and dr == pytest.approx(0.21) and zr - zf == pytest.approx(-0.08)
+    _, shafts, _, _ = sc.layout(dict(p, front_depth=0.13, rear_offset_z=0.0), 0.245)
+    assert shafts[0][3] == pytest.approx(0.13) and shafts[1][3] == pytest.approx(0.13)
+    with pytest.raises(ValueError, match="less than 5 mm"):
+        sc.layout(dict(p, front_depth=0.2, rear_offset_z=-0.08), 0.245)
     eff = sc.effective_params(dict(p, profile="smoke"), {"profile": "table", "depth": "table"})
     assert eff["n_shafts"] == 1 and eff["length"] == 0.6
     eff = sc.effective_params(dict(p, profile="smoke", n_shafts=2), {"n_shafts": "table"})

@@ -32,6 +32,11 @@ PARAMS = [
           "seed 001 §5.2 (CK vs DT)", kind="int"),
     Param("depth", 0.21, "m", 0.03, 0.30, "working depth of the rear (deepest) shaft's blade tips",
           "seed 001 §3.2 (210 mm)"),
+    Param("front_depth", 0.0, "m", 0.0, 0.30, "working depth of the front shaft's blade tips; "
+          "0 = depth + Ln (the rear shaft at `depth`, Ln raising the front one); > 0 = the front "
+          "shaft here and the rear one at front_depth - Ln (Ln lowering the rear one; `depth` "
+          "unused)", "seed 001 §3.1 (the front shaft tills 10-15 cm, the rear one 10-15 cm more, "
+          "total > 20 cm) and §5.2 (prototype: Ln -75 mm, depth 200-220 mm): front ~0.13 m"),
     Param("rear_offset_z", -0.04, "m", -0.15, 0.0, "Ln: rear shaft height minus front shaft height",
           "seed 001 Table 5 centre level (-40 mm); optimum -73.3 mm (§4.2.3)"),
     Param("rear_offset_x", 0.50, "m", 0.2, 1.0, "Lc: horizontal distance rear shaft behind front "

@@ -41,13 +41,20 @@ def layout(p, R):
     blades are ``window_end_margin`` from the end wall; ``window_start`` / ``window_end`` > 0
     override both ends for every shaft."""
     H = p["plough_thickness"] + (p["pan_thickness"] if p["pan_thickness"] > 0 else 0.0)
-    depth_rear = p["depth"]
     ln = p["rear_offset_z"] if p["n_shafts"] == 2 else 0.0
-    depth_front = depth_rear + ln
+    if p["front_depth"] > 0:
+        # the front shaft at a fixed depth, Ln lowering the rear one below it
+        depth_front = p["front_depth"]
+        depth_rear = depth_front - ln
+    else:
+        # the rear (deepest) shaft at `depth`, Ln raising the front one above it
+        depth_rear = p["depth"]
+        depth_front = depth_rear + ln
     if depth_front <= 0:
         raise ValueError(f"front shaft depth {depth_front} m <= 0 (depth {depth_rear} + Ln {ln})")
-    if depth_rear > H - 0.005:
-        raise ValueError(f"depth {depth_rear} m leaves less than 5 mm of soil under the blades (H {H})")
+    if max(depth_rear, depth_front) > H - 0.005:
+        raise ValueError(f"depth {max(depth_rear, depth_front)} m leaves less than 5 mm of soil "
+                         f"under the blades (H {H})")
     x_front0 = -R - 0.02
     shafts = [("front", x_front0, H - depth_front + R, depth_front)]
     if p["n_shafts"] == 2:
