@@ -1,13 +1,16 @@
 """Seed 001's Box-Behnken tillage study on YADE: design -> yade-batch -> ANOVA -> optimum -> verification.
 
     /usr/bin/python3 scripts/study_tillage.py [--profile smoke|standard|paper] [-j 2] [--no-verify]
+                                              [--study NAME] [--redo-stale]
 
 Factors (seed 001 Table 5): A = Ln (rear shaft height relative to the front one: 0, -40, -80 mm),
 B = w (240, 270, 300 r/min), C = v (0.6, 0.9, 1.2 m/s); responses PC = total power of both shafts
 scaled to the seed's 0.9 m shafts [kW] and M = straw burial rate [%]. Centre runs use different
 packing seeds. Profiles: data/tillage/study_profiles.json. Outputs in out/tillage_<profile>/:
 design.table, design_coded.csv, runs/, responses.csv, summary.json, report.md, fig_*.png; the
-verification runs in out/tillage_<profile>_verify/. Resumes: finished runs are not redone.
+verification runs in out/tillage_<profile>_verify/ (``--study NAME``: out/NAME/ and out/NAME_verify/).
+Resumes: finished runs are not redone, unless they were made with other parameters than their line
+gives now (a changed scene default): that stops the study, ``--redo-stale`` redoes them.
 """
 import argparse
 import json
