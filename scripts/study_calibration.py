@@ -65,6 +65,10 @@ def load_factors():
     return facs
 
 
+#: set by --redo-stale: redo finished runs made with other parameters (else they stop the study)
+REDO_STALE = False
+
+
 def run_rows(scene, study, stage, rows, jobs):
     """Run rows (dicts with description) of a scene as sub-study ``<study>_<stage>``."""
     name = f"{study}_{stage}"
@@ -72,7 +76,8 @@ def run_rows(scene, study, stage, rows, jobs):
     columns = ["description"] + sorted({k for r in rows for k in r} - {"description"})
     table = sdir / "design.table"
     tables.write(table, columns, rows, overwrite=True)
-    df = batch.run_study(scene, table, name, jobs=jobs, echo=lambda m: log(m), allow_missing=True)
+    df = batch.run_study(scene, table, name, jobs=jobs, echo=lambda m: log(m), allow_missing=True,
+                         redo_stale=REDO_STALE)
     failed = df.attrs.get("failed", []) + df.attrs.get("missing", [])
     if failed:
         log(f"{name}: {len(failed)} run(s) failed and are left out: {'; '.join(failed)}")
@@ -411,7 +416,11 @@ def main(argv=None):
     ap.add_argument("--study", default=None)
     ap.add_argument("-j", "--jobs", type=int, default=1)
     ap.add_argument("--skip-shear", action="store_true")
+    ap.add_argument("--redo-stale", action="store_true", help="redo finished runs made with other "
+                    "parameters (changed scene defaults); otherwise they stop the study")
     args = ap.parse_args(argv)
+    global REDO_STALE
+    REDO_STALE = args.redo_stale
     prof = json.loads((CAL / "profiles.json").read_text())[args.profile]
     tg = calibration.load_targets()
     target = args.target_angle if args.target_angle is not None else tg["angle_of_repose_deg"]["value"]
@@ -542,4 +551,7 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except batch.STUDY_ERRORS as exc:
+        sys.exit(batch.report_error(exc))
