@@ -1,7 +1,7 @@
 #!/bin/bash
 # Seed 001's Box-Behnken tillage study (scripts/study_tillage.py): 17 runs with straw and stubble,
-# ANOVA, desirability optimum and verification runs. Standard profile: ~2 h on 2 cores
-# (docs/tillage.md, "Measured"); the smoke profile has no straw and one shaft, so it has no
+# ANOVA, desirability optimum and verification runs. Standard profile: ~1.5 h on 2 cores
+# (docs/tillage.md, "The standard Box-Behnken study"); the smoke profile has no straw and one shaft, so it has no
 # burial rate and no Ln: the study is skipped there.
 set -euo pipefail
 profile="$1"; jobs="$2"
