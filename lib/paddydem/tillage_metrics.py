@@ -189,6 +189,32 @@ def tillage_depths(pos0, pos1, radius, z_surface, x_edges, disturb=0.02):
     return out
 
 
+def loosened_depths(pos0, radius, loosened, z_surface, x_edges, quantile=0.05):
+    """Tilled depth per x slab [m] from the bonds: z_surface - the ``quantile`` of (z0 - r) over
+    the spheres that were bonded before tillage and kept no bond after (``loosened``).
+
+    Unlike :func:`tillage_depths` (any displacement > ``disturb``), an intact bonded block that
+    slides or settles as a whole is not counted as tilled; the low quantile (5 %) ignores the few
+    grains shaken loose below the furrow bottom. Slabs without loosened spheres give 0.
+    ``pos0`` (n, 3) [m] initial centres, ``radius`` [m] (scalar or (n,)), ``loosened`` (n,) bool.
+
+    >>> p0 = np.array([[0.05, 0, z] for z in (0.01, 0.03, 0.05, 0.07, 0.09)])
+    >>> loosened_depths(p0, 0.01, np.array([False, False, True, True, True]), 0.1, [0.0, 0.1],
+    ...                 quantile=0.0).round(3).tolist()
+    [0.06]
+    """
+    p0 = np.asarray(pos0, float).reshape(-1, 3)
+    r = np.broadcast_to(np.asarray(radius, float), (len(p0),))
+    loose = np.asarray(loosened, bool)
+    ix = np.searchsorted(x_edges, p0[:, 0], side="right") - 1
+    out = np.zeros(len(x_edges) - 1)
+    for k in range(len(out)):
+        sel = loose & (ix == k)
+        if sel.any():
+            out[k] = max(0.0, z_surface - float(np.quantile(p0[sel, 2] - r[sel], quantile)))
+    return out
+
+
 def depth_stability(depths):
     """Tillage depth stability [%] (GB/T 5668), slabs with depth 0 excluded."""
     d = np.asarray(depths, float)

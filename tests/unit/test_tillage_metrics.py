@@ -170,3 +170,21 @@ def test_unstable_run_is_redone_at_half_the_time_step_and_recorded(monkeypatch):
     with pytest.raises(UnstableSimulation):
         sc.run(dict(p, unstable_retries=0), None)
     assert calls == [1.0]                                  # 0 = plain behaviour: no retry
+
+
+def test_loosened_depth_ignores_a_sliding_block_and_stray_grains():
+    """A bed whose lower half slid 30 mm as a bonded block: the displacement rule calls the
+    whole bed tilled, the bond rule only the loosened top; one stray loose grain at the bottom
+    of a 40-grain slab is below the 5 % quantile."""
+    z = np.linspace(0.01, 0.21, 11)                        # one column of 20 mm grains, H 0.22
+    x = np.full_like(z, 0.05)
+    p0 = np.column_stack([x, np.zeros_like(z), z])
+    p1 = p0 + np.array([0.03, 0.0, 0.0])                    # everything moved 30 mm
+    loose = z > 0.12                                        # bonds broken in the top 100 mm
+    assert tm.tillage_depths(p0, p1, 0.01, 0.22, [0.0, 0.1])[0] == pytest.approx(0.22)
+    assert tm.loosened_depths(p0, 0.01, loose, 0.22, [0.0, 0.1])[0] == pytest.approx(0.22 - 0.12, abs=0.011)
+    zz = np.concatenate([np.linspace(0.13, 0.21, 39), [0.01]])
+    pp = np.column_stack([np.full_like(zz, 0.05), np.zeros_like(zz), zz])
+    d = tm.loosened_depths(pp, 0.01, np.ones(len(zz), bool), 0.22, [0.0, 0.1])[0]
+    assert d < 0.11                                         # the stray grain does not count
+    assert tm.loosened_depths(pp, 0.01, np.zeros(len(zz), bool), 0.22, [0.0, 0.1])[0] == 0.0
