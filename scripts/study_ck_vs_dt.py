@@ -28,8 +28,10 @@ COMMON = {"rotation_speed": 273.6 * RPM, "forward_speed": 0.6}
 SEEDS = {"smoke": [1, 2], "standard": [1, 2, 3], "paper": [1, 2, 3]}
 STRAW = {"smoke": {"straw_load_fraction": 0.2}}
 INDICATORS = [("straw_burial_rate_pct", "straw burial rate [%]", "burial_mean_pct", True),
-              ("tillage_depth_mm", "tillage depth [mm]", "depth_mean_mm", True),
-              ("depth_stability_pct", "depth stability [%]", "depth_stability_pct", True),
+              ("tillage_depth_mm", "tillage depth, moved > 20 mm [mm]", "depth_mean_mm", True),
+              ("depth_stability_pct", "depth stability, moved > 20 mm [%]", "depth_stability_pct", True),
+              ("tillage_depth_loosened_mm", "tillage depth, bonds lost [mm]", "depth_mean_mm", True),
+              ("depth_stability_loosened_pct", "depth stability, bonds lost [%]", "depth_stability_pct", True),
               ("flatness_mm", "surface flatness [mm]", "flatness", False),
               ("power_total_0.9m_kW", "power scaled to 0.9 m [kW]", None, False)]
 
