@@ -166,8 +166,9 @@ def test_straw_below_surface_is_buried_and_on_top_is_not(tmp_path):
 
 
 def test_torque_rises_with_working_depth(tmp_path):
-    rows = [{"description": "smoke_d12", "profile": "smoke", "depth": 0.12, "seed": 1},
-            {"description": "smoke_d21", "profile": "smoke", "depth": 0.21, "seed": 1}]
+    # a 1.0 m bin (the smoke preset is 0.6 m) leaves a measured zone (x 0.05-0.43 m) for depth
+    rows = [{"description": "smoke_d12", "profile": "smoke", "depth": 0.12, "seed": 1, "length": 1.0},
+            {"description": "smoke_d21", "profile": "smoke", "depth": 0.21, "seed": 1, "length": 1.0}]
     shallow, deep = [r["results"] for r in run_scene(tmp_path, rows)]
     print("torque front: 0.12 m", shallow["torque_front_Nm"], "0.21 m", deep["torque_front_Nm"],
           "soil escaped:", shallow.get("soil_escaped"), deep.get("soil_escaped"))
@@ -176,6 +177,14 @@ def test_torque_rises_with_working_depth(tmp_path):
     assert deep["power_front_W"] > shallow["power_front_W"]
     for r in (shallow, deep):
         assert r["n_soil"] > 1000 and r["blades_front"] == 4   # the smoke preset was applied
+    # tilled depth by the bonds lost: at least the working depth, and deeper for the deeper
+    # blades (measured: 168 / 218 mm; the any-displacement rule reads the whole 220 mm bed in both)
+    print("tilled depth (bonds lost) [mm]:", shallow["tillage_depth_loosened_mm"],
+          deep["tillage_depth_loosened_mm"], "moved > 20 mm:", shallow["tillage_depth_mm"],
+          deep["tillage_depth_mm"])
+    assert shallow["tillage_depth_loosened_mm"] >= 120 - 20
+    assert deep["tillage_depth_loosened_mm"] >= 210 - 20
+    assert deep["tillage_depth_loosened_mm"] > shallow["tillage_depth_loosened_mm"] + 30
 
 
 CANTILEVER = """

@@ -213,8 +213,8 @@ def add_flexible_straw(poses, material, segments=STRAW_SEGMENTS, inertia_floor=0
             sph = [utils.sphere((centre[0] + c * q[0], centre[1] + s * q[0], centre[2]), r,
                                 material=material, color=color) for q in tpl[a:b]]
             cid, mids = O.bodies.appendClumped(sph, discretization=10)
-            # the sphere pair at a hinge overlaps and each segment counts its half: scale the
-            # segments to the rigid straw's mass (the union counts each overlap once)
+            # the two spheres of a hinge overlap, and the segments on both sides count that
+            # lens: scale them to the rigid straw's mass (the union counts each overlap once)
             st = O.bodies[cid].state
             st.mass *= mass_scale
             st.inertia = st.inertia * mass_scale

@@ -89,6 +89,18 @@ def straw_state(straws):
     return np.array(pos), np.array(m)
 
 
+def bonded_bodies():
+    """Ids of the bodies that have at least one intact bond (a CohFrictPhys interaction whose
+    cohesion is not broken: soil bonds, and straw hinges)."""
+    from yade import O
+    out = set()
+    for i in O.interactions:
+        if i.isReal and not getattr(i.phys, "cohesionBroken", True):
+            out.add(i.id1)
+            out.add(i.id2)
+    return out
+
+
 def check_finite(ids, what="soil"):
     from yade import O
     from paddydem.records import UnstableSimulation

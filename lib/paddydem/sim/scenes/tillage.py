@@ -288,6 +288,7 @@ def _run_once(params, run_rec, dt_scale=1.0):
     # soil bonds only (the straw hinges are CohFrictPhys too)
     bonds0 = sum(1 for i in O.interactions if i.isReal and hasattr(i.phys, "cohesionBroken")
                  and not i.phys.cohesionBroken) - len(straw_joints)
+    bonded_before = probes.bonded_bodies()
 
     # ---- before ----------------------------------------------------------------------------
     _, spb, srb = probes.soil_state(soil["ids"])
@@ -396,16 +397,22 @@ def _run_once(params, run_rec, dt_scale=1.0):
         K0, _ = tm.flatness(grid_b[zx] * 1000.0)
         res["flatness_before_mm"] = K0
         sx = np.arange(zone[0], zone[1] + 1e-9, 0.05)
+        # two rules: any sphere moved > 20 mm (also counts a bonded block that slid: reads the
+        # whole bin in every run), and the bonds a sphere lost (tillage_metrics.loosened_depths)
         depths = tm.tillage_depths(spb, spa, srb, H, sx, disturb=0.02)
-        res["tillage_depth_mm"] = float(np.mean(depths[depths > 0]) * 1000) if (depths > 0).any() else 0.0
-        try:
-            res["depth_stability_pct"] = tm.depth_stability(depths)
-        except ValueError:
-            res["depth_stability_pct"] = None
+        bonded_after = probes.bonded_bodies()
+        loosened = np.array([i in bonded_before and i not in bonded_after for i in soil["ids"]])
+        depths_l = tm.loosened_depths(spb, srb, loosened, H, sx)
+        for tag, dd in (("", depths), ("_loosened", depths_l)):
+            res[f"tillage_depth{tag}_mm"] = float(np.mean(dd[dd > 0]) * 1000) if (dd > 0).any() else 0.0
+            try:
+                res[f"depth_stability{tag}_pct"] = tm.depth_stability(dd)
+            except ValueError:
+                res[f"depth_stability{tag}_pct"] = None
         with open(run_rec.path("depths.csv"), "w") as fh:
-            fh.write("x0_m,x1_m,depth_m\n")
-            for a, b, d in zip(sx[:-1], sx[1:], depths):
-                fh.write(f"{a:.4f},{b:.4f},{d:.5f}\n")
+            fh.write("x0_m,x1_m,depth_moved_m,depth_loosened_m\n")
+            for a, b, d, dl in zip(sx[:-1], sx[1:], depths, depths_l):
+                fh.write(f"{a:.4f},{b:.4f},{d:.5f},{dl:.5f}\n")
     for tag, com, bur in (("before", com_b, bur_b), ("after", com_a, bur_a)):
         with open(run_rec.path(f"straw_{tag}.csv"), "w") as fh:
             fh.write("x_m,y_m,z_m,mass_kg,buried\n")
