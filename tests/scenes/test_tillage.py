@@ -198,7 +198,7 @@ for c in COMPLIANCES:
     O.reset()
     mat = materials.create(O, mset, ["straw"])
     # one flexible straw along +x, clamped at its first segment, bending under its own weight
-    groups, joints = clumps.add_flexible_straw([(np.array([0.0, 0.0, 0.1]), 0.0)], mat["straw"])
+    groups, joints = clumps.add_segmented_straw([(np.array([0.0, 0.0, 0.1]), 0.0)], mat["straw"])
     segs = groups[0]
     O.bodies[segs[0]].state.blockedDOFs = "xyzXYZ"
     young = O.materials[mat["straw"]].young
@@ -228,7 +228,7 @@ for c in COMPLIANCES:
 O.reset()
 mat = materials.create(O, mset, ["straw"])
 rigid = clumps.add_straw([(np.array([0.0, 0.0, 0.1]), 0.0)], mat["straw"])
-groups, _ = clumps.add_flexible_straw([(np.array([0.0, 0.1, 0.1]), 0.0)], mat["straw"])
+groups, _ = clumps.add_segmented_straw([(np.array([0.0, 0.1, 0.1]), 0.0)], mat["straw"])
 res["mass_rigid"] = O.bodies[rigid[0]].state.mass
 res["mass_flexible"] = sum(O.bodies[i].state.mass for i in groups[0])
 json.dump(res, open(OUT, "w"))

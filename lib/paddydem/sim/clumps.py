@@ -22,7 +22,7 @@ Soil spheres overlapping a root are removed before the root is added.
 
 Flexible straw (mechanism ``straw_bending`` of the tillage scene, 0 = the rigid clump above): the
 same 21 spheres as ``STRAW_SEGMENTS`` rigid clumps joined by elastic hinges
-(:func:`add_flexible_straw`, :func:`bond_straw_joints`) of bending compliance c [rad/(N m)]. A
+(:func:`add_segmented_straw`, :func:`bond_straw_joints`) of bending compliance c [rad/(N m)]. A
 hinge between rigid segments of length l stands for a beam of flexural rigidity EI = l / c; for a
 dry rice straw (E ~ 2 GPa, 4 mm outer / 3 mm inner diameter, EI ~ 0.02 N m2) and l = 19 mm that is
 c ~ 1 rad/(N m): rigid under blade loads (1e-3 N m -> 1e-3 rad). Crushed or wet straw bends
@@ -137,18 +137,9 @@ def add_straw(poses, material, color=(0.9, 0.8, 0.1), inertia_floor=0.0):
     and that axis sets the shortest contact period (tangential forces at the 2.5 mm radius). The
     spin about the straw's own axis carries nothing we measure; the centre-of-mass motion and the
     tumbling (transverse inertia) are unchanged."""
-    from yade import O, utils
-    from yade import Vector3
-    tpl, r = straw_template()
-    ids = []
-    for centre, yaw in poses:
-        c, s = math.cos(yaw), math.sin(yaw)
-        sph = [utils.sphere((centre[0] + c * p[0], centre[1] + s * p[0], centre[2]), r,
-                            material=material, color=color) for p in tpl]
-        cid, _ = O.bodies.appendClumped(sph, discretization=10)
-        _floor_inertia(O.bodies[cid].state, inertia_floor)
-        ids.append(cid)
-    return ids
+    groups, _ = add_segmented_straw(poses, material, segments=1, inertia_floor=inertia_floor,
+                                    color=color)
+    return [g[0] for g in groups]
 
 
 def _floor_inertia(state, floor):
@@ -187,14 +178,16 @@ def chain_volume(n, r, dx):
     return n * 4.0 / 3.0 * math.pi * r ** 3 - (n - 1) * lens
 
 
-def add_flexible_straw(poses, material, segments=STRAW_SEGMENTS, inertia_floor=0.0,
+def add_segmented_straw(poses, material, segments=STRAW_SEGMENTS, inertia_floor=0.0,
                        color=(0.9, 0.8, 0.1)):
     """Append straws made of ``segments`` rigid clumps each; returns (groups, joints).
+
+    ``segments`` 1 is the rigid straw of :func:`add_straw` (no joints, mass scale 1).
 
     ``groups``: per straw, its segments' clump ids (base to tip); ``joints``: per hinge, the ids
     of the two member spheres that meet there (the last sphere of one segment and the first of
     the next, 2.7 mm apart: they overlap, and :func:`bond_straw_joints` turns that overlap into
-    an elastic hinge). Same member positions and material as :func:`add_straw`, and the same
+    an elastic hinge). Same member positions and material for any ``segments``, and the same
     total mass: each segment's mass and inertia are scaled by the ratio of the straw's union
     volume to the sum of its segments' (:func:`chain_volume`: 0.967 for 3 segments; the hinge
     overlaps would otherwise count twice); ``inertia_floor`` as there, per segment."""

@@ -89,16 +89,12 @@ def straw_state(straws):
     return np.array(pos), np.array(m)
 
 
-def bonded_bodies():
-    """Ids of the bodies that have at least one intact bond (a CohFrictPhys interaction whose
-    cohesion is not broken: soil bonds, and straw hinges)."""
+def intact_bonds():
+    """Set of (id1, id2), id1 < id2, of the intact bonds: CohFrictPhys interactions whose
+    cohesion is not broken (soil bonds, and straw hinges)."""
     from yade import O
-    out = set()
-    for i in O.interactions:
-        if i.isReal and not getattr(i.phys, "cohesionBroken", True):
-            out.add(i.id1)
-            out.add(i.id2)
-    return out
+    return {(min(i.id1, i.id2), max(i.id1, i.id2)) for i in O.interactions
+            if i.isReal and not getattr(i.phys, "cohesionBroken", True)}
 
 
 def check_finite(ids, what="soil"):

@@ -211,14 +211,10 @@ def _run_once(params, run_rec, dt_scale=1.0):
     poses = clumps.place_straw(n_straw, (straw_x0, straw_x1), (0.0, W), obstacles,
                                np.random.default_rng(p["seed"]))
     bending = p["straw_bending"]
-    if bending > 0:
-        # flexible straw: rigid segments joined by elastic hinges (clumps.add_flexible_straw)
-        straw_groups, straw_joints = clumps.add_flexible_straw(poses, mat["straw"],
-                                                               inertia_floor=p["straw_inertia_floor"])
-    else:
-        straw_groups = [[cid] for cid in clumps.add_straw(poses, mat["straw"],
-                                                          inertia_floor=p["straw_inertia_floor"])]
-        straw_joints = []
+    # flexible straw: rigid segments joined by elastic hinges; rigid straw: one clump, no hinges
+    straw_groups, straw_joints = clumps.add_segmented_straw(
+        poses, mat["straw"], segments=clumps.STRAW_SEGMENTS if bending > 0 else 1,
+        inertia_floor=p["straw_inertia_floor"])
     # every straw body (segments of a flexible straw): escape counts, rolling-stiffness cap
     straw_ids = [cid for g in straw_groups for cid in g]
     stub_ids = [clumps.add_stubble(st, mat["stubble"]) for st in stub_sph]
@@ -285,10 +281,11 @@ def _run_once(params, run_rec, dt_scale=1.0):
     n_settle = max(2, int(p["settle_time"] / O.dt))
     O.run(n_settle, True)
     probes.check_finite(soil["ids"])
-    # soil bonds only (the straw hinges are CohFrictPhys too)
-    bonds0 = sum(1 for i in O.interactions if i.isReal and hasattr(i.phys, "cohesionBroken")
-                 and not i.phys.cohesionBroken) - len(straw_joints)
-    bonded_before = probes.bonded_bodies()
+    # soil bonds only: the straw hinges are intact CohFrictPhys bonds too
+    hinge_pairs = {tuple(sorted(j)) for j in straw_joints}
+    bonds_b = probes.intact_bonds()
+    bonds0 = len(bonds_b - hinge_pairs)
+    bonded_before = {i for pair in bonds_b for i in pair}
 
     # ---- before ----------------------------------------------------------------------------
     _, spb, srb = probes.soil_state(soil["ids"])
@@ -348,11 +345,9 @@ def _run_once(params, run_rec, dt_scale=1.0):
            "zone_x0_m": zone[0], "zone_x1_m": zone[1], "omega_rad_s": omega,
            "rotary_radius_m": R, "surface_height_m": H}
     res.update({f"eff.{k}": p[k] for k in PROFILES[p["profile"]]})
-    hinges1 = sum(1 for a, b in straw_joints if O.interactions.has(a, b)
-                  and O.interactions[a, b].isReal)
-    bonds1 = sum(1 for i in O.interactions if i.isReal and hasattr(i.phys, "cohesionBroken")
-                 and not i.phys.cohesionBroken) - hinges1
-    res["bonds_final"] = bonds1
+    bonds_a = probes.intact_bonds()
+    hinges1 = len(bonds_a & hinge_pairs)
+    res["bonds_final"] = len(bonds_a) - hinges1
     res["straw_hinges_final"] = hinges1
 
     # torque and power
@@ -400,7 +395,7 @@ def _run_once(params, run_rec, dt_scale=1.0):
         # two rules: any sphere moved > 20 mm (also counts a bonded block that slid: reads the
         # whole bin in every run), and the bonds a sphere lost (tillage_metrics.loosened_depths)
         depths = tm.tillage_depths(spb, spa, srb, H, sx, disturb=0.02)
-        bonded_after = probes.bonded_bodies()
+        bonded_after = {i for pair in bonds_a for i in pair}
         loosened = np.array([i in bonded_before and i not in bonded_after for i in soil["ids"]])
         depths_l = tm.loosened_depths(spb, srb, loosened, H, sx)
         for tag, dd in (("", depths), ("_loosened", depths_l)):
