@@ -203,7 +203,8 @@ for c in COMPLIANCES:
     O.bodies[segs[0]].state.blockedDOFs = "xyzXYZ"
     young = O.materials[mat["straw"]].young
     O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb()]),
-                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D()], [Ip2_FrictMat_FrictMat_MindlinPhys()],
+                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D()],
+                                 [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(), Ip2_FrictMat_FrictMat_MindlinPhys()],
                                  [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(useIncrementalForm=True,
                                                                             always_use_moment_law=True),
                                   Law2_ScGeom_MindlinPhys_Mindlin()]),

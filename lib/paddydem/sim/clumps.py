@@ -262,16 +262,30 @@ def bond_straw_joints(joints, compliance, young, radius=STRAW_R):
     ``O.engines`` is set (``utils.createInteraction`` uses its dispatchers) and before the first
     step (else the overlap has already been met by a Hertz contact)."""
     from yade import O, utils
-    from yade.wrapper import CohFrictPhys
+    from yade.wrapper import CohFrictMat
     kn, ks, kr = straw_joint_stiffness(compliance, young, radius)
+    # the CohFrictPhys must be made by YADE's own Ip2 (so C++ owns it): one made in Python is
+    # freed by C++ without the GIL when its interaction goes, which aborts the process
+    # (measured: "PyThreadState_Get ... GIL is released" in a tillage run). The two spheres
+    # borrow a CohFrictMat for the creation only; the Ip2 is not run again on a live contact.
+    tmp = O.materials[O.materials.append(CohFrictMat(young=young, poisson=0.3, density=1.0,
+                                                     isCohesive=False, momentRotationLaw=True,
+                                                     label="straw_hinge_tmp"))]
     out = []
     for a, b in joints:
-        i = O.interactions[a, b] if O.interactions.has(a, b) else utils.createInteraction(a, b)
-        i.phys = CohFrictPhys(kn=kn, ks=ks, kr=kr, ktw=0.0, momentRotationLaw=True,
-                              normalAdhesion=1e30, shearAdhesion=1e30, maxRollPl=-1.0,
-                              maxTwistPl=-1.0, fragile=False, cohesionBroken=False,
-                              initCohesion=False, tangensOfFrictionAngle=0.0,
-                              unp=i.geom.penetrationDepth)
+        mats = (O.bodies[a].material, O.bodies[b].material)
+        O.bodies[a].material = O.bodies[b].material = tmp
+        if O.interactions.has(a, b):
+            O.interactions.erase(a, b)
+        i = utils.createInteraction(a, b)
+        O.bodies[a].material, O.bodies[b].material = mats
+        ph = i.phys
+        for name, value in dict(kn=kn, ks=ks, kr=kr, ktw=0.0, momentRotationLaw=True,
+                                normalAdhesion=1e30, shearAdhesion=1e30, maxRollPl=-1.0,
+                                maxTwistPl=-1.0, fragile=False, cohesionBroken=False,
+                                initCohesion=False, tangensOfFrictionAngle=0.0,
+                                unp=i.geom.penetrationDepth).items():
+            setattr(ph, name, value)
         out.append(i)
     return out
 

@@ -272,10 +272,13 @@ def _run_once(params, run_rec, dt_scale=1.0):
         if not any(f.__class__.__name__ == "Law2_ScGeom6D_CohFrictPhys_CohesionMoment"
                    for f in loop.lawDispatcher.functors):
             # unbonded soil installs no cohesive law: the hinges need it
-            from yade.wrapper import Law2_ScGeom6D_CohFrictPhys_CohesionMoment
+            from yade.wrapper import (Law2_ScGeom6D_CohFrictPhys_CohesionMoment,
+                                      Ip2_CohFrictMat_CohFrictMat_CohFrictPhys)
             loop.lawDispatcher.functors = list(loop.lawDispatcher.functors) + [
                 Law2_ScGeom6D_CohFrictPhys_CohesionMoment(always_use_moment_law=True,
                                                           useIncrementalForm=True)]
+            loop.physDispatcher.functors = [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()] + list(
+                loop.physDispatcher.functors)
         clumps.bond_straw_joints(straw_joints, bending, O.materials[mat["straw"]].young)
     til.set_dead(True)
     n_settle = max(2, int(p["settle_time"] / O.dt))
