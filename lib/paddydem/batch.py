@@ -154,6 +154,7 @@ def run_study(scene, table_path, study, jobs=2, keep_failed=False, allow_missing
         env["PYTHONPATH"] = str(paths.LIB.parent) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
         env["PADDYDEM_RUN_ROOT"] = str(run_root)
         env["OMP_NUM_THREADS"] = "1"
+        env["PADDYDEM_BATCH_PARENT"] = str(os.getpid())    # yade-batch dies with us (batchboot)
         env.update(extra_env or {})
         cmd = ["yade-batch", "-L", "paddydem.batchboot", "-j", str(jobs), "--job-threads", "1",
                "--executable", str(YADE_QUIET), "--disable-pynotify",

@@ -25,6 +25,21 @@ def finished(run_root):
     return sorted(d.name for d in run_root.glob("d*") if (d / "record.json").exists())
 
 
+def processes_mentioning(text):
+    """PIDs of live processes whose command line contains ``text`` (from /proc)."""
+    pids = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit() and d.name != str(os.getpid()):
+            try:
+                cmd = (d / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+                state = (d / "stat").read_text().rsplit(")", 1)[1].split()[0]
+            except OSError:
+                continue
+            if text in cmd and state != "Z":
+                pids.append(int(d.name))
+    return pids
+
+
 def test_kill9_and_resume(tmp_path):
     table = tmp_path / "drop.table"
     lines = ["description seed restitution extra_wall_s"]
@@ -36,8 +51,13 @@ def test_kill9_and_resume(tmp_path):
     deadline = time.time() + 120
     while time.time() < deadline and len(finished(run_root)) < 2:
         time.sleep(0.2)
-    os.killpg(proc.pid, signal.SIGKILL)          # the whole batch: driver, yade-batch and jobs
+    os.killpg(proc.pid, signal.SIGKILL)          # the driver's group (yade-batch has its own)
     proc.wait()
+    # yade-batch and its jobs die with the driver (batchboot); orphans would redo runs
+    deadline = time.time() + 20
+    while time.time() < deadline and processes_mentioning(str(out)):
+        time.sleep(0.2)
+    assert not processes_mentioning(str(out)), "yade-batch or its jobs outlived the killed driver"
     done_before = finished(run_root)
     assert 2 <= len(done_before) < N, "kill came too late to test resumption"
     # every folder that looks finished is complete and ok; no other run folder exists
