@@ -120,8 +120,16 @@ def main(argv=None):
                     "tillage_<profile>); the verification goes to out/<study>_verify/")
     ap.add_argument("--redo-stale", action="store_true", help="redo finished runs made with other "
                     "parameters (changed scene defaults); otherwise they stop the study")
+    ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="NAME=VALUE",
+                    help="a scene parameter fixed in every run of this study, over the profile's "
+                    "(e.g. --set front_depth=0.13); checked against the scene's ranges")
     args = ap.parse_args(argv)
     prof = json.loads((paths.DATA / "tillage" / "study_profiles.json").read_text())[args.profile]
+    try:
+        prof["fixed"].update(rsmstudy.parse_overrides(args.overrides))
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     jobs = args.jobs or prof.get("jobs", 2)
     study = args.study or f"tillage_{args.profile}"
     out = paths.study_dir(study)
@@ -150,7 +158,8 @@ def main(argv=None):
     except batch.STUDY_ERRORS as exc:
         return batch.report_error(exc)
     commit, dirty = records.git_commit()
-    summary["provenance"] = {"git_commit": commit, "git_dirty": dirty, "profile": args.profile}
+    summary["provenance"] = {"git_commit": commit, "git_dirty": dirty, "profile": args.profile,
+                             "fixed": prof["fixed"]}
     records.write_json_atomic(out / "summary.json", summary)
     for r in RESPONSES:
         tables.atomic_write_text(out / f"anova_{r.name}.md", rsm.anova_table_markdown(fits[r.name]))

@@ -62,6 +62,34 @@ def write_design(path, coded, factors, fixed=None, seed_column="seed", base_seed
                                       extra_columns={seed_column: seeds})
 
 
+def parse_overrides(items):
+    """``["NAME=VALUE", ...]`` (command-line ``--set``) as {name: value}: numbers as float,
+    True/False as bool, anything else as a string. Names and ranges are checked later, against
+    the scene, when the study's table is validated.
+
+    >>> parse_overrides(["front_depth=0.13", "profile=standard", "snapshots=False"])
+    {'front_depth': 0.13, 'profile': 'standard', 'snapshots': False}
+    >>> parse_overrides(["depth"])
+    Traceback (most recent call last):
+    ...
+    ValueError: --set 'depth': expected NAME=VALUE
+    """
+    out = {}
+    for item in items:
+        name, sep, raw = item.partition("=")
+        name, raw = name.strip(), raw.strip()
+        if not sep or not name.isidentifier() or not raw:
+            raise ValueError(f"--set {item!r}: expected NAME=VALUE")
+        if raw in ("True", "False"):
+            out[name] = raw == "True"
+            continue
+        try:
+            out[name] = float(raw)
+        except ValueError:
+            out[name] = raw
+    return out
+
+
 def load(study_dir, responses):
     """design_coded.csv merged with responses.csv (columns renamed to the responses' short names)."""
     design = pd.read_csv(f"{study_dir}/{designs.DESIGN_CODED_CSV}", float_precision="round_trip")

@@ -226,6 +226,41 @@ def depth_stability(depths):
 # torque and power
 # ---------------------------------------------------------------------------------------------
 
+def soil_fate(pos0, pos1, bin_x, zone_x=None):
+    """Where the soil went: fractions that ended behind the bin entry / beyond its far end, and
+    the travel of the rest along x (negative = backwards, against the travel direction).
+
+    pos0, pos1 : (n, 3) positions before tillage and after the settling [m]
+    bin_x      : (x0, x1) of the bin [m]
+    zone_x     : (a, b) of the measured zone [m]; adds the fraction of the soil that started in it
+                 and ended in it
+    Returns {"behind_entry_frac", "beyond_end_frac", "travel_median_m", "travel_p10_m",
+    "travel_p90_m", "zone_kept_frac"} (fractions of all spheres; travel percentiles over the
+    spheres that stayed in the bin; the 10 % quantile is the long backward throws).
+
+    >>> import numpy as np
+    >>> p0 = np.array([[0.5, 0, 0.1], [1.0, 0, 0.1], [1.2, 0, 0.1], [0.2, 0, 0.1]])
+    >>> p1 = np.array([[0.4, 0, 0.1], [0.7, 0, 0.1], [1.6, 0, 0.1], [-0.3, 0, 0.0]])
+    >>> f = soil_fate(p0, p1, (0.0, 1.5), zone_x=(0.4, 1.1))
+    >>> f["behind_entry_frac"], f["beyond_end_frac"], round(f["travel_median_m"], 2), f["zone_kept_frac"]
+    (0.25, 0.25, -0.2, 1.0)
+    """
+    pos0, pos1 = np.asarray(pos0, float), np.asarray(pos1, float)
+    x0, x1 = pos0[:, 0], pos1[:, 0]
+    n = max(len(x0), 1)
+    inside = (x1 >= bin_x[0]) & (x1 <= bin_x[1])
+    travel = (x1 - x0)[inside]
+    q = np.percentile(travel, [10, 50, 90]) if len(travel) else [float("nan")] * 3
+    out = {"behind_entry_frac": float((x1 < bin_x[0]).sum() / n),
+           "beyond_end_frac": float((x1 > bin_x[1]).sum() / n),
+           "travel_p10_m": float(q[0]), "travel_median_m": float(q[1]), "travel_p90_m": float(q[2])}
+    if zone_x is not None:
+        start = (x0 >= zone_x[0]) & (x0 <= zone_x[1])
+        kept = start & (x1 >= zone_x[0]) & (x1 <= zone_x[1])
+        out["zone_kept_frac"] = float(kept.sum() / max(start.sum(), 1))
+    return out
+
+
 def mean_power(t, soil_torque, omega, window):
     """(mean drive torque [N m], mean power [W]) over t in [window[0], window[1]].
 

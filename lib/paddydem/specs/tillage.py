@@ -65,6 +65,10 @@ PARAMS = [
           "seed 001 §2.1"),
     Param("plow_pan", 1, "-", 0, 1, "two layers (pan denser, Table 1 pan values, stronger bonds); "
           "0 = one plough-layer soil", "seed 001 §2.1", kind="int", mechanism=True),
+    Param("subsoil_anchor", 0.0, "m", 0.0, 0.1, "soil spheres whose centre lies below this "
+          "height are held fixed: the bin's bottom stands for the subsoil the pan continues into "
+          "(0 = a free bed on a frictional floor, which the blades can shove as a block)",
+          "numerical boundary condition (docs/tillage.md, 'Soil leaves the bin')"),
     Param("bond_normal", 6.0e4, "Pa", 0.0, 1e7, "soil bond normal strength (bond breaks at "
           "bond_normal * min(R1,R2)^2)", "assumed: ~15 kPa clay cohesion x d^2/min(R)^2 ~ 4; "
           "not in seed 001 or data/materials, to be calibrated"),

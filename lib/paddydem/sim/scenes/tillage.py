@@ -192,6 +192,15 @@ def _run_once(params, run_rec, dt_scale=1.0):
                          exclude=[s for st in stub_sph for s in st], side_material=mat["side_wall"],
                          approach=approach)
     O.dt = dt_scale * p["dt_factor"] * utils.PWaveTimeStep()   # soil spheres only (before straw)
+    anchored = []
+    if p["subsoil_anchor"] > 0:
+        # the subsoil: the lowest spheres do not move (their bonds hold the pan above in place)
+        for i in soil["ids"]:
+            b = O.bodies[i]
+            if b.state.pos[2] < p["subsoil_anchor"]:
+                b.state.blockedDOFs = "xyzXYZ"
+                b.state.vel = b.state.angVel = (0, 0, 0)
+                anchored.append(i)
 
     # ---- straw on the surface ------------------------------------------------------------
     ce = p["grid_cell"]
@@ -344,6 +353,7 @@ def _run_once(params, run_rec, dt_scale=1.0):
            "wall_tillage_s": wall_run, "probe_cost_s": prb.cost,
            "particle_steps_per_s": n_bodies_dyn * n_steps / max(wall_run, 1e-9),
            "n_spheres": n_spheres, "clumps_escaped": escaped, "soil_escaped": soil_out,
+           "n_soil_anchored": len(anchored),
            "sphere_steps_per_s": n_spheres * n_steps / max(wall_run, 1e-9),
            "zone_x0_m": zone[0], "zone_x1_m": zone[1], "omega_rad_s": omega,
            "rotary_radius_m": R, "surface_height_m": H}
@@ -411,6 +421,10 @@ def _run_once(params, run_rec, dt_scale=1.0):
             fh.write("x0_m,x1_m,depth_moved_m,depth_loosened_m\n")
             for a, b, d, dl in zip(sx[:-1], sx[1:], depths, depths_l):
                 fh.write(f"{a:.4f},{b:.4f},{d:.5f},{dl:.5f}\n")
+    # where the soil went (the short bin loses soil thrown backwards: docs/tillage.md)
+    res.update({f"soil_{k}": v for k, v in tm.soil_fate(spb, spa, (0.0, L), zone).items()})
+    np.savez_compressed(run_rec.path("soil_positions.npz"), before=spb.astype(np.float32),
+                        after=spa.astype(np.float32), radius=srb.astype(np.float32))
     for tag, com, bur in (("before", com_b, bur_b), ("after", com_a, bur_a)):
         with open(run_rec.path(f"straw_{tag}.csv"), "w") as fh:
             fh.write("x_m,y_m,z_m,mass_kg,buried\n")
