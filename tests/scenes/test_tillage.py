@@ -251,3 +251,40 @@ def test_flexible_straw_bends_as_its_hinge_compliance_says(tmp_path):
     assert ratio == pytest.approx(10.0, rel=0.05)
     # without the overlap correction the segments would weigh 3.4 % more
     assert res["mass_flexible"] == pytest.approx(res["mass_rigid"], rel=0.01)
+
+
+HINGES_BESIDE_BONDED_SOIL = """
+from yade import *
+from yade.wrapper import *
+import numpy as np
+from paddydem.sim import materials, clumps
+mset = materials.load()
+mat = materials.create(O, mset, ["soil_plough", "straw", "steel"], bonded={"soil_plough": (6e4, 6e4)})
+O.bodies.append([utils.sphere((0.5, 0, 0.01), 0.01, material=mat["soil_plough"]),
+                 utils.sphere((0.5195, 0, 0.01), 0.01, material=mat["soil_plough"])])
+groups, joints = clumps.add_segmented_straw([(np.array([0.0, 0.0, 0.1]), 0.0)], mat["straw"])
+# the tillage scene's engines: the bonded soil's Ip2 bonds the touching soil at the first step
+loop, extra = materials.contact_engines(mset, mat, bonded=("soil_plough",), wall_names=("steel",))
+O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb()]), loop,
+             NewtonIntegrator(damping=0.0, gravity=(0, 0, -9.81))] + extra
+O.dt = 1e-6
+clumps.bond_straw_joints(joints, 10.0, O.materials[mat["straw"]].young)
+O.run(20, True)
+hinges = [O.interactions[a, b] for a, b in joints if O.interactions.has(a, b)]
+soil = O.interactions[0, 1]
+json.dump({"hinges_intact": sum(1 for i in hinges if i.isReal and not i.phys.cohesionBroken),
+           "n_joints": len(joints), "hinge_adhesion": min(i.phys.normalAdhesion for i in hinges),
+           "soil_bonded": (not soil.phys.cohesionBroken), "soil_adhesion": soil.phys.normalAdhesion,
+           "soil_fragile": soil.phys.fragile}, open(OUT, "w"))
+"""
+
+
+def test_straw_hinges_survive_the_soil_bonding_step(tmp_path):
+    """The bonded soil's first-step bonding does not touch the straw hinges (it used to read the
+    straw's FrictMat as a CohFrictMat and broke every hinge), and the soil still bonds with its
+    own strength: 6e4 Pa x r^2 = 6 N."""
+    res = _yade_script(tmp_path, HINGES_BESIDE_BONDED_SOIL, timeout=120)
+    assert res["n_joints"] == 2 and res["hinges_intact"] == 2
+    assert res["hinge_adhesion"] > 1e20
+    assert res["soil_bonded"] and res["soil_fragile"]
+    assert res["soil_adhesion"] == pytest.approx(6.0, rel=1e-6)

@@ -263,6 +263,7 @@ def bond_straw_joints(joints, compliance, young, radius=STRAW_R):
     step (else the overlap has already been met by a Hertz contact)."""
     from yade import O, utils
     from yade.wrapper import CohFrictMat
+    _bond_soil_as_new_contacts()
     kn, ks, kr = straw_joint_stiffness(compliance, young, radius)
     # the CohFrictPhys must be made by YADE's own Ip2 (so C++ owns it): one made in Python is
     # freed by C++ without the GIL when its interaction goes, which aborts the process
@@ -288,6 +289,32 @@ def bond_straw_joints(joints, compliance, young, radius=STRAW_R):
             setattr(ph, name, value)
         out.append(i)
     return out
+
+
+def _bond_soil_as_new_contacts():
+    """Keep a pending ``setCohesionNow`` of the bonded soil off the straw hinges.
+
+    With ``setCohesionNow`` the cohesive Ip2 re-initialises every live CohFrictPhys at its first
+    step from the two bodies' materials, cast to CohFrictMat. A hinge's spheres are straw
+    (FrictMat), so that read went past the material: it set normalAdhesion ~ 0 and fragile, and
+    every hinge broke at the second step (measured: 412 of 412 in a tillage run; 2 of 2 in a
+    two-sphere check). The soil is bonded the same way by ``setCohesionOnNewContacts`` on the
+    first step instead (every soil contact is new then, and a live hinge is not re-initialised
+    by it), and a one-shot PyRunner switches that off after the step."""
+    from yade import O
+    from yade.wrapper import InteractionLoop, Ip2_CohFrictMat_CohFrictMat_CohFrictPhys, PyRunner
+    pending = [f for e in O.engines if isinstance(e, InteractionLoop)
+               for f in e.physDispatcher.functors
+               if isinstance(f, Ip2_CohFrictMat_CohFrictMat_CohFrictPhys) and f.setCohesionNow]
+    if not pending or O.iter > 0:
+        return
+    import builtins
+    builtins._paddydem_bond_ip2s = pending
+    for f in pending:
+        f.setCohesionNow, f.setCohesionOnNewContacts = False, True
+    O.engines = O.engines + [PyRunner(iterPeriod=1, label="soilBondOnce", command=(
+        "for _f in _paddydem_bond_ip2s: _f.setCohesionOnNewContacts = False\n"
+        "soilBondOnce.dead = True"))]
 
 
 def stubble_positions(x_range, y_range):

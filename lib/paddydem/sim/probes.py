@@ -97,6 +97,18 @@ def intact_bonds():
             if i.isReal and not getattr(i.phys, "cohesionBroken", True)}
 
 
+def intact_pairs(pairs):
+    """How many of the (id1, id2) pairs still have an intact bond (a CohFrictPhys interaction
+    whose cohesion is not broken)."""
+    from yade import O
+    n = 0
+    for a, b in pairs:
+        i = O.interactions[a, b] if O.interactions.has(a, b) else None
+        if i is not None and i.isReal and not getattr(i.phys, "cohesionBroken", True):
+            n += 1
+    return n
+
+
 def check_finite(ids, what="soil"):
     from yade import O
     from paddydem.records import UnstableSimulation

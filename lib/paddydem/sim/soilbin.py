@@ -87,7 +87,7 @@ def _wall_facet(vertices, material):
 
 
 def build(pk, mat_ids, height, pan_thickness, plow_pan, walls_material, length, width,
-          exclude=None, side_material=None, approach=0.0):
+          exclude=None, side_material=None, approach=0.0, entry_wall=False):
     """Append the soil spheres (minus those overlapping ``exclude`` spheres) and the bin walls.
 
     ``side_material``: material of the two side walls (y = 0 and ``width``; default
@@ -95,6 +95,10 @@ def build(pk, mat_ids, height, pan_thickness, plow_pan, walls_material, length, 
     ``approach`` [m]: the side walls also run this far before the open entry (x from -approach
     to 0), so soil and straw the tiller throws while it enters stay in the slice instead of
     leaving sideways (measured: without them 43 of 80 clumps left the bin, some 3 m sideways).
+
+    ``entry_wall``: also close the bin at x = 0 (the end the tiller enters over; blades and hood
+    are facets and pass through it, the soil does not): soil thrown backwards piles against it as
+    it would against the tilled soil behind a machine in a long field.
 
     ``exclude``: list of (x, y, z, r) (e.g. stubble roots) to carve out. Returns dict with
     ``ids``, ``pan_ids``, ``plough_ids``, ``wall_ids``, ``pos0`` {id: (x, y, z)}, ``radius`` {id: r}.
@@ -109,12 +113,12 @@ def build(pk, mat_ids, height, pan_thickness, plow_pan, walls_material, length, 
         (pan if (plow_pan and z < pan_thickness) else plough).append(s)
     pan_ids = pk.to_bodies(mat_ids["soil_pan"], pan, color=(0.45, 0.3, 0.2)) if pan else []
     plough_ids = pk.to_bodies(mat_ids["soil_plough"], plough, color=(0.7, 0.5, 0.3))
-    # walls: floor, +x end (mask 2 | 16), both sides (4 | 8); open at x = 0 where the tiller enters
+    # walls: floor, +x end (mask 2 | 16), both sides (4 | 8); x = 0 (mask 1) only with entry_wall
     c = (0.5 * length, 0.5 * width, 0.5 * (height + WALL_HEADROOM))
     e = (0.5 * length, 0.5 * width, 0.5 * (height + WALL_HEADROOM))
     side_material = walls_material if side_material is None else side_material
     wall_ids = []
-    for mask, material in ((2 | 16, walls_material), (4 | 8, side_material)):
+    for mask, material in ((2 | 16 | (1 if entry_wall else 0), walls_material), (4 | 8, side_material)):
         wall_ids += O.bodies.append(geom.facetBox(c, e, wallMask=mask, material=material,
                                                   fixed=True, wire=True, color=(0.5, 0.5, 0.5)))
     if approach > 0:

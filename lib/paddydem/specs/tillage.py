@@ -65,6 +65,10 @@ PARAMS = [
           "seed 001 §2.1"),
     Param("plow_pan", 1, "-", 0, 1, "two layers (pan denser, Table 1 pan values, stronger bonds); "
           "0 = one plough-layer soil", "seed 001 §2.1", kind="int", mechanism=True),
+    Param("entry_wall", 0, "-", 0, 1, "close the bin at x = 0, where the tiller enters (blades "
+          "and hood pass through the wall; soil thrown backwards piles against it); 0 = open entry",
+          "numerical boundary condition (EDEM soil bins are closed boxes; docs/tillage.md, 'Soil "
+          "leaves the bin')", kind="int"),
     Param("subsoil_anchor", 0.0, "m", 0.0, 0.1, "soil spheres whose centre lies below this "
           "height are held fixed: the bin's bottom stands for the subsoil the pan continues into "
           "(0 = a free bed on a frictional floor, which the blades can shove as a block)",

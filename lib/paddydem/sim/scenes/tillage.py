@@ -190,7 +190,7 @@ def _run_once(params, run_rec, dt_scale=1.0):
     approach = approach_length(shaft_specs, R)
     soil = soilbin.build(pk, mat, H, p["pan_thickness"], p["plow_pan"], mat["steel"], L, W,
                          exclude=[s for st in stub_sph for s in st], side_material=mat["side_wall"],
-                         approach=approach)
+                         approach=approach, entry_wall=bool(p["entry_wall"]))
     O.dt = dt_scale * p["dt_factor"] * utils.PWaveTimeStep()   # soil spheres only (before straw)
     anchored = []
     if p["subsoil_anchor"] > 0:
@@ -297,6 +297,10 @@ def _run_once(params, run_rec, dt_scale=1.0):
     hinge_pairs = {tuple(sorted(j)) for j in straw_joints}
     bonds_b = probes.intact_bonds()
     bonds0 = len(bonds_b - hinge_pairs)
+    hinges0 = len(bonds_b & hinge_pairs)
+    if hinge_pairs and hinges0 < len(hinge_pairs):
+        echo(f"[tillage] warning: {len(hinge_pairs) - hinges0} of {len(hinge_pairs)} straw hinges "
+             "broke while settling")
     bonded_before = {i for pair in bonds_b for i in pair}
 
     # ---- before ----------------------------------------------------------------------------
@@ -324,6 +328,10 @@ def _run_once(params, run_rec, dt_scale=1.0):
         O.run(k, True)
         done += k
         probes.check_finite(soil["ids"])
+        if hinge_pairs:
+            n_h = probes.intact_pairs(hinge_pairs)
+            if n_h < len(hinge_pairs):
+                echo(f"[tillage] t={O.time:.3f} s: {n_h} of {len(hinge_pairs)} straw hinges intact")
     wall_run = time.time() - t_run0
     escaped = probes.escaped(straw_ids + stub_ids, (-1.0, L + 1.0), (-0.5, W + 0.5), (-0.5, 2.0))
     # soil that left the bin: through the open entry (x < -0.3 m), the walls or the floor
@@ -350,6 +358,7 @@ def _run_once(params, run_rec, dt_scale=1.0):
            "n_straw_hinges": len(straw_joints),
            "n_stubble": len(stub_ids), "n_facets": len(til.all_ids()), "dt_s": O.dt,
            "steps": n_steps, "duration_s": t_end, "bonds_initial": bonds0,
+           "straw_hinges_initial": hinges0,
            "wall_tillage_s": wall_run, "probe_cost_s": prb.cost,
            "particle_steps_per_s": n_bodies_dyn * n_steps / max(wall_run, 1e-9),
            "n_spheres": n_spheres, "clumps_escaped": escaped, "soil_escaped": soil_out,
