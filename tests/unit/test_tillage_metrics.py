@@ -123,6 +123,13 @@ def test_scene_layout_depths_and_profiles():
     assert eff["n_shafts"] == 1 and eff["length"] == 0.6
     eff = sc.effective_params(dict(p, profile="smoke", n_shafts=2), {"n_shafts": "table"})
     assert eff["n_shafts"] == 2                                   # a table column wins
+    # the torque windows open when each shaft's centre reaches window_start_x
+    for x_open in (0.10, 0.4):
+        _, shafts, _, win = sc.layout(dict(p, window_start_x=x_open), 0.245)
+        for (_, x0, _, _), (w0, _) in zip(shafts, win):
+            assert x0 + p["forward_speed"] * w0 == pytest.approx(x_open)
+    eff = sc.effective_params(dict(p, profile="standard"), {"profile": "table"})
+    assert eff["entry_wall"] == 1 and eff["window_start_x"] == 0.4  # the standard bin is closed
 
 
 def test_tracked_burial_leaves_out_straw_that_left_the_bin_and_the_zone_filter():

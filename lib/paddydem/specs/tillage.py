@@ -17,10 +17,12 @@ RPM = 2 * 3.141592653589793 / 60.0
 
 PROFILES = {
     "standard": {"length": 1.5, "zone_start": 0.4, "straw_start": 0.2, "straw_length": 0.9,
-                 "straw_load_fraction": 0.1, "clump_dt_scale": 0.5},
+                 "straw_load_fraction": 0.1, "clump_dt_scale": 0.5, "entry_wall": 1,
+                 "window_start_x": 0.4},
     "smoke": {"n_shafts": 1, "length": 0.6, "width": 0.15, "straw_load_fraction": 0.0,
               "stubble": 0, "frame": 0, "snapshots": 0},
-    "paper": {"length": 4.0, "width": 0.9, "straw_load_fraction": 1.0, "stubble": 1},
+    "paper": {"length": 4.0, "width": 0.9, "straw_load_fraction": 1.0, "stubble": 1,
+              "entry_wall": 1, "window_start_x": 0.4},
 }
 
 PARAMS = [
@@ -129,6 +131,10 @@ PARAMS = [
           "blades reach the bin end (a front shaft is lifted out when its blades get there)", "numerical"),
     Param("window_start", 0.0, "s", 0.0, 60.0, "start of every shaft's steady torque window; 0 = "
           "auto (that shaft's centre at x = 0.10 m)", "seed 001 §3.3.1 uses 1.8-3.8 s"),
+    Param("window_start_x", 0.10, "m", 0.0, 4.0, "auto torque windows open when a shaft's centre "
+          "reaches this x (all its blades in the bin at 0.10 m; past the soil piled at a closed "
+          "entry at 0.4 m)", "numerical (measured with entry_wall: the front shaft's power 2-3x "
+          "its steady value until x ~ 0.35 m; docs/tillage.md)"),
     Param("window_end", 0.0, "s", 0.0, 60.0, "end of every shaft's torque window; 0 = auto "
           "(that shaft's blades window_end_margin before the bin end)",
           "seed 001 §3.3.1"),

@@ -37,7 +37,8 @@ def layout(p, R):
     of the soil) until its blades are 3 cm before the bin end; a front shaft that gets there
     before the last one is lifted out (:meth:`blades.Tiller.update`), so the rear shaft tills the
     whole bin the front shaft prepared and a bin only needs ~Lc + 2 R + the measured zone. A
-    shaft's steady window runs from its centre at x = 0.10 m (all its blades in the bin) until its
+    shaft's steady window runs from its centre at x = ``window_start_x`` (0.10 m: all its blades
+    in the bin; 0.4 m past the soil piled at a closed entry) until its
     blades are ``window_end_margin`` from the end wall; ``window_start`` / ``window_end`` > 0
     override both ends for every shaft."""
     H = p["plough_thickness"] + (p["pan_thickness"] if p["pan_thickness"] > 0 else 0.0)
@@ -64,14 +65,14 @@ def layout(p, R):
     t_end = p["duration"] if p["duration"] > 0 else (x_end - shafts[-1][1]) / v
     windows = []
     for name, x0, _, _ in shafts:
-        t_w0 = p["window_start"] if p["window_start"] > 0 else (0.10 - x0) / v
+        t_w0 = p["window_start"] if p["window_start"] > 0 else (p["window_start_x"] - x0) / v
         # the window closes window_end_margin before the end wall: soil the front blades throw
         # forward piles against that wall and raised the front torque 2-3x in the last 0.1 m
         x_w1 = p["length"] - R - p["window_end_margin"]
         t_w1 = p["window_end"] if p["window_end"] > 0 else min(t_end, (x_w1 - x0) / v)
         if t_w1 <= t_w0:
             raise ValueError(f"torque window of the {name} shaft [{t_w0:.3f}, {t_w1:.3f}] s is empty: "
-                             f"the bin is too short for it to reach x = 0.10 m (length {p['length']} m)")
+                             f"the bin is too short for it to reach x = {p['window_start_x']} m (length {p['length']} m)")
         windows.append((t_w0, t_w1))
     return H, shafts, t_end, windows
 
