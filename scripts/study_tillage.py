@@ -44,7 +44,9 @@ def seed_units(natural):
 def report(summary, out, profile):
     L = [f"# Tillage Box-Behnken study (profile {profile}) beside seed 001 Tables 6-10", "",
          f"{summary['n_runs']} runs; factors A = Ln, B = w, C = v coded as in Table 5; responses PC "
-         "(power of both shafts scaled to 0.9 m) and M (straw burial rate).", ""]
+         "(power of both shafts scaled to 0.9 m) and M (straw burial rate).", "",
+         "Fixed in every run: " + ", ".join(f"`{k}` = {v}" for k, v in
+                                            summary.get("provenance", {}).get("fixed", {}).items()), ""]
     seed_eq = paperdata.load_equations()["equations"]
     for r in RESPONSES:
         s = summary["responses"][r.name]

@@ -335,7 +335,7 @@ def _run_once(params, run_rec, dt_scale=1.0):
                 echo(f"[tillage] t={O.time:.3f} s: {n_h} of {len(hinge_pairs)} straw hinges intact")
     wall_run = time.time() - t_run0
     escaped = probes.escaped(straw_ids + stub_ids, (-1.0, L + 1.0), (-0.5, W + 0.5), (-0.5, 2.0))
-    # soil that left the bin: through the open entry (x < -0.3 m), the walls or the floor
+    # soil that left the bin: before x = 0 (an open entry), over the walls or through the floor
     soil_out = probes.escaped(soil["ids"], (-0.0, L + 0.05), (-0.03, W + 0.03), (-0.03, 1.5))
     n_bodies_dyn = len(soil["ids"]) + len(straw_ids) + len(stub_ids)
     n_spheres = sum(1 for b in O.bodies if b.shape.__class__.__name__ == "Sphere")
