@@ -21,6 +21,7 @@ from pathlib import Path
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "lib"))
 
 import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
 
 from paddydem import (batch, designs, paperdata, paths, plots, records, rsm, rsmstudy,  # noqa: E402
                       tables)
@@ -45,6 +46,8 @@ def report(summary, out, profile):
     L = [f"# Tillage Box-Behnken study (profile {profile}) beside seed 001 Tables 6-10", "",
          f"{summary['n_runs']} runs; factors A = Ln, B = w, C = v coded as in Table 5; responses PC "
          "(power of both shafts scaled to 0.9 m) and M (straw burial rate).", "",
+         (f"**Not analysed (not finished): {', '.join(summary['not_analysed'])}.**\n\n"
+          if summary.get("not_analysed") else "") +
          "Fixed in every run: " + ", ".join(f"`{k}` = {v}" for k, v in
                                             summary.get("provenance", {}).get("fixed", {}).items()), ""]
     seed_eq = paperdata.load_equations()["equations"]
@@ -122,6 +125,8 @@ def main(argv=None):
                     "tillage_<profile>); the verification goes to out/<study>_verify/")
     ap.add_argument("--redo-stale", action="store_true", help="redo finished runs made with other "
                     "parameters (changed scene defaults); otherwise they stop the study")
+    ap.add_argument("--analyse-only", action="store_true", help="run nothing: analyse the runs "
+                    "that have finished (a study cut short; implies --allow-missing and --no-verify)")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="NAME=VALUE",
                     help="a scene parameter fixed in every run of this study, over the profile's "
                     "(e.g. --set front_depth=0.13); checked against the scene's ranges")
@@ -137,11 +142,27 @@ def main(argv=None):
     out = paths.study_dir(study)
     coded = designs.box_behnken(3, center=prof["centre"])
     rsmstudy.write_design(out / "design.table", coded, FACTORS, fixed=prof["fixed"])
+    if args.analyse_only:
+        args.allow_missing = args.no_verify = True
     try:
-        batch.run_study("tillage", out / "design.table", study, jobs=jobs, allow_missing=args.allow_missing,
-                        redo_stale=args.redo_stale)
+        if args.analyse_only:
+            run_root = out / "runs"
+            rows = tables.validate(out / "design.table", "tillage")
+            df = records.collect(run_root, [r["description"] for _, r in rows], allow_missing=True)
+            tables.atomic_write_text(out / "responses.csv", df.to_csv(index=False))
+            print(f"[tillage] analysing {len(df)} of {len(rows)} runs (missing or failed: "
+                  f"{', '.join(df.attrs['missing'] + df.attrs['failed']) or 'none'})")
+        else:
+            batch.run_study("tillage", out / "design.table", study, jobs=jobs,
+                            allow_missing=args.allow_missing, redo_stale=args.redo_stale)
         data = rsmstudy.load(out, RESPONSES)
-        summary, fits = rsmstudy.analyse(data, FACTORS, RESPONSES)
+        try:
+            summary, fits = rsmstudy.analyse(data, FACTORS, RESPONSES)
+        except ValueError as exc:       # too few runs (a study cut short) or a degenerate design
+            print(f"error: {out}: {len(data)} runs cannot be analysed: {exc}", file=sys.stderr)
+            return 1
+        summary["not_analysed"] = sorted(set(pd.read_csv(out / designs.DESIGN_CODED_CSV)["description"])
+                                         - set(data["description"]))
         if not args.no_verify and "optimum" in summary:
             vstudy = f"{study}_verify"
             vdir = paths.study_dir(vstudy)
