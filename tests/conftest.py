@@ -6,12 +6,3 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "lib"))
 os.environ.setdefault("OMP_NUM_THREADS", "1")
-
-
-def load_script(name):
-    """The module of ``scripts/<name>.py`` (entry points are files, not a package)."""
-    import importlib.util
-    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod

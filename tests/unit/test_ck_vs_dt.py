@@ -1,4 +1,5 @@
 """scripts/study_ck_vs_dt.py's comparison of CK and DT runs (Table 13 style), on synthetic records."""
+import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -9,8 +10,10 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def _script():
-    from conftest import load_script
-    return load_script("study_ck_vs_dt")
+    spec = importlib.util.spec_from_file_location("study_ck_vs_dt", ROOT / "scripts" / "study_ck_vs_dt.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
 
 
 def test_compare_means_sd_and_letters():

@@ -1,6 +1,7 @@
 """scripts/freeze_study.py: a study's tables and finished records are copied, unfinished runs are
 left behind, an existing freeze is never overwritten, and a freeze resumes: the batch planner
 counts its runs as done."""
+import importlib.util
 import json
 from pathlib import Path
 
@@ -10,8 +11,10 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def _script():
-    from conftest import load_script
-    return load_script("freeze_study")
+    spec = importlib.util.spec_from_file_location("freeze_study", ROOT / "scripts" / "freeze_study.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
 
 
 def test_freeze_copies_finished_records_and_never_overwrites(tmp_path):

@@ -1,6 +1,7 @@
 """scripts/study_tillage.py's report on the frozen standard study of 2026-12-15 (data/tillage/):
 the main effects are set beside the seed's signs, with those that differ or are not significant
 named, and the power band is checked."""
+import importlib.util
 import json
 import shutil
 from pathlib import Path
@@ -10,8 +11,10 @@ FROZEN = ROOT / "data" / "tillage" / "standard_study_2026-12-15"
 
 
 def _script():
-    from conftest import load_script
-    return load_script("study_tillage")
+    spec = importlib.util.spec_from_file_location("study_tillage", ROOT / "scripts" / "study_tillage.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
 
 
 def test_report_names_differing_signs_and_the_power_band(tmp_path):
