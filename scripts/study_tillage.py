@@ -146,10 +146,8 @@ def main(argv=None):
         args.allow_missing = args.no_verify = True
     try:
         if args.analyse_only:
-            run_root = out / "runs"
             rows = tables.validate(out / "design.table", "tillage")
-            df = records.collect(run_root, [r["description"] for _, r in rows], allow_missing=True)
-            tables.atomic_write_text(out / "responses.csv", df.to_csv(index=False))
+            df = batch.collect_study(out, [r["description"] for _, r in rows], allow_missing=True)
             print(f"[tillage] analysing {len(df)} of {len(rows)} runs (missing or failed: "
                   f"{', '.join(df.attrs['missing'] + df.attrs['failed']) or 'none'})")
         else:

@@ -164,10 +164,17 @@ def run_study(scene, table_path, study, jobs=2, keep_failed=False, allow_missing
             returncode = _run_process_group(cmd, env=env, stdout=log, stderr=subprocess.STDOUT,
                                             cwd=str(study_dir))
         echo(f"[batch] yade-batch exited {returncode} (log: {study_dir / 'yade-batch.log'})")
-    descriptions = [row["description"] for _, row in rows]
-    df = records.collect(run_root, descriptions, allow_missing=allow_missing)
-    tables.atomic_write_text(study_dir / "responses.csv", df.to_csv(index=False))
+    df = collect_study(study_dir, [row["description"] for _, row in rows], allow_missing)
     echo(f"[batch] {len(df)} runs collected -> {study_dir / 'responses.csv'}")
+    return df
+
+
+def collect_study(study_dir, descriptions, allow_missing=False):
+    """Collect the runs ``descriptions`` of ``study_dir/runs`` into ``study_dir/responses.csv``
+    (:func:`paddydem.records.collect`); return the DataFrame."""
+    study_dir = Path(study_dir)
+    df = records.collect(study_dir / "runs", descriptions, allow_missing=allow_missing)
+    tables.atomic_write_text(study_dir / "responses.csv", df.to_csv(index=False))
     return df
 
 

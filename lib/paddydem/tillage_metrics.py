@@ -222,10 +222,6 @@ def depth_stability(depths):
     return fieldstats.depth_stability(d)
 
 
-# ---------------------------------------------------------------------------------------------
-# torque and power
-# ---------------------------------------------------------------------------------------------
-
 def soil_fate(pos0, pos1, bin_x, zone_x=None):
     """Where the soil went: fractions that ended behind the bin entry / beyond its far end, and
     the travel of the rest along x (negative = backwards, against the travel direction).
@@ -260,6 +256,10 @@ def soil_fate(pos0, pos1, bin_x, zone_x=None):
         out["zone_kept_frac"] = float(kept.sum() / max(start.sum(), 1))
     return out
 
+
+# ---------------------------------------------------------------------------------------------
+# torque and power
+# ---------------------------------------------------------------------------------------------
 
 def mean_power(t, soil_torque, omega, window):
     """(mean drive torque [N m], mean power [W]) over t in [window[0], window[1]].

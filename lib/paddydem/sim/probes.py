@@ -93,20 +93,19 @@ def intact_bonds():
     """Set of (id1, id2), id1 < id2, of the intact bonds: CohFrictPhys interactions whose
     cohesion is not broken (soil bonds, and straw hinges)."""
     from yade import O
-    return {(min(i.id1, i.id2), max(i.id1, i.id2)) for i in O.interactions
-            if i.isReal and not getattr(i.phys, "cohesionBroken", True)}
+    return {(min(i.id1, i.id2), max(i.id1, i.id2)) for i in O.interactions if _intact(i)}
+
+
+def _intact(i):
+    """A real interaction with a CohFrictPhys whose cohesion is not broken."""
+    return i.isReal and not getattr(i.phys, "cohesionBroken", True)
 
 
 def intact_pairs(pairs):
     """How many of the (id1, id2) pairs still have an intact bond (a CohFrictPhys interaction
     whose cohesion is not broken)."""
     from yade import O
-    n = 0
-    for a, b in pairs:
-        i = O.interactions[a, b] if O.interactions.has(a, b) else None
-        if i is not None and i.isReal and not getattr(i.phys, "cohesionBroken", True):
-            n += 1
-    return n
+    return sum(1 for a, b in pairs if O.interactions.has(a, b) and _intact(O.interactions[a, b]))
 
 
 def check_finite(ids, what="soil"):
