@@ -1,5 +1,4 @@
 """scripts/study_ck_vs_dt.py's comparison of CK and DT runs (Table 13 style), on synthetic records."""
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -9,15 +8,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def _script():
-    spec = importlib.util.spec_from_file_location("study_ck_vs_dt", ROOT / "scripts" / "study_ck_vs_dt.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def test_compare_means_sd_and_letters():
-    mod = _script()
+def test_compare_means_sd_and_letters(load_script):
+    mod = load_script("study_ck_vs_dt")
     df = pd.DataFrame({
         "description": ["CK_s1", "CK_s2", "CK_s3", "DT_s1", "DT_s2", "DT_s3"],
         # burial: DT clearly higher (letters differ); power: same within the scatter

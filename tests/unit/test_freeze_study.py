@@ -1,7 +1,6 @@
 """scripts/freeze_study.py: a study's tables and finished records are copied, unfinished runs are
 left behind, an existing freeze is never overwritten, and a freeze resumes: the batch planner
 counts its runs as done."""
-import importlib.util
 import json
 from pathlib import Path
 
@@ -10,16 +9,9 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def _script():
-    spec = importlib.util.spec_from_file_location("freeze_study", ROOT / "scripts" / "freeze_study.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def test_freeze_copies_finished_records_and_never_overwrites(tmp_path):
+def test_freeze_copies_finished_records_and_never_overwrites(tmp_path, load_script):
     from paddydem import batch, records
-    mod = _script()
+    mod = load_script("freeze_study")
     study = tmp_path / "out" / "s"
     (study / "runs" / ".tmp" / "b.123").mkdir(parents=True)          # b: still running
     (study / "design.table").write_text("description seed restitution\na 1 0.5\nb 2 0.5\n")

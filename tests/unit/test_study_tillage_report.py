@@ -1,7 +1,6 @@
 """scripts/study_tillage.py's report on the frozen standard study of 2026-12-15 (data/tillage/):
 the main effects are set beside the seed's signs, with those that differ or are not significant
 named, and the power band is checked."""
-import importlib.util
 import json
 import shutil
 from pathlib import Path
@@ -10,15 +9,8 @@ ROOT = Path(__file__).resolve().parents[2]
 FROZEN = ROOT / "data" / "tillage" / "standard_study_2026-12-15"
 
 
-def _script():
-    spec = importlib.util.spec_from_file_location("study_tillage", ROOT / "scripts" / "study_tillage.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def test_report_names_differing_signs_and_the_power_band(tmp_path):
-    mod = _script()
+def test_report_names_differing_signs_and_the_power_band(tmp_path, load_script):
+    mod = load_script("study_tillage")
     summary = json.loads((FROZEN / "summary.json").read_text())
     shutil.copy(FROZEN / "responses.csv", tmp_path / "responses.csv")
     mod.report(summary, tmp_path, "standard")
