@@ -1,11 +1,9 @@
 """scripts/study_ck_vs_dt.py's comparison of CK and DT runs (Table 13 style), on synthetic records."""
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_compare_means_sd_and_letters(load_script):

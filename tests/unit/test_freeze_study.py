@@ -2,11 +2,9 @@
 left behind, an existing freeze is never overwritten, and a freeze resumes: the batch planner
 counts its runs as done."""
 import json
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_freeze_copies_finished_records_and_never_overwrites(tmp_path, load_script):
