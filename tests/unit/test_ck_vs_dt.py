@@ -5,7 +5,6 @@ import pandas as pd
 import pytest
 
 
-
 def test_compare_means_sd_and_letters(load_script):
     mod = load_script("study_ck_vs_dt")
     df = pd.DataFrame({

@@ -6,7 +6,6 @@ import json
 import pytest
 
 
-
 def test_freeze_copies_finished_records_and_never_overwrites(tmp_path, load_script):
     from paddydem import batch, records
     mod = load_script("freeze_study")
