@@ -7,13 +7,18 @@ Method (:func:`fit_angle`)
 The heap around the vertical axis through ``center`` is cut into ``n_azimuth`` equal sectors
 (default 8, so every sector has its opposite: both sides of the heap). In each sector the radial
 distance is binned (bin width ``bin_width``, default one mean particle diameter) and the free
-surface in each bin is the highest particle top ``z + r``. The heap height ``H`` is the highest
-surface point above the floor ``z0``. Bins whose surface lies between ``lo_frac*H`` and
-``hi_frac*H`` (default 0.15-0.85: the flat top left by the cylinder and the toe, where particles
-roll out, are excluded), going outward from the axis and stopping at the first bin below
-``lo_frac*H``, are fitted by least squares ``z = a + b*r``; the sector's angle is ``atan(-b)``.
-The heap angle is the mean over sectors with >= ``min_points`` points; the spread over sectors
-(std) and the per-sector lines are returned for the figure.
+surface in each bin is the highest particle top ``z + r``. The band height ``Hb`` is the median
+over sectors of their highest surface bin (one particle perched on the heap does not move it).
+Rule ``"flank"`` (default): in each sector, the fit starts outward of the last bin at or above
+``hi_frac*Hb`` (default 0.85: the plateau left by the cylinder, its rounded edge and the bins
+near the axis, whose small area holds few particle tops and under-reads the surface, are left
+out) and runs outward to the first bin below ``max(lo_frac*Hb, toe_layers*d)`` (default 0.15 and
+one mean diameter: the one-particle layer rolled out past the toe is left out). The bins are
+fitted by least squares ``z = a + b*r``; the sector's angle is ``atan(-b)``. The heap angle is
+the mean over sectors with >= ``min_points`` points; the spread over sectors (std) and the
+per-sector lines are returned for the figure. Rule ``"band"`` (before December 2026; kept to
+refit old records): every bin between 0.15 and 0.85 of the highest particle top, from the axis
+outward — it reads 5-8 deg low on a rough heap with a plateau (tests/unit/test_heap.py).
 
 References: the lifted-cylinder accumulation-angle test of seed 000 (EDEM), measured there by
 fitting the heap profile from images; here the fit is of the particles' surface directly.
@@ -66,7 +71,7 @@ def linear_fit(xs, ys):
 
 
 def fit_angle(spheres, center=(0.0, 0.0), z0=0.0, n_azimuth=8, bin_width=None, lo_frac=0.15,
-              hi_frac=0.85, min_points=3):
+              hi_frac=0.85, min_points=3, method="flank", toe_layers=1.0):
     """Fit the heap's free surface; return a dict.
 
     Parameters
@@ -78,6 +83,14 @@ def fit_angle(spheres, center=(0.0, 0.0), z0=0.0, n_azimuth=8, bin_width=None, l
     bin_width : radial bin width [m] (default: mean particle diameter)
     lo_frac, hi_frac : fitted band of the heap height [-]
     min_points : bins needed for a sector fit [-]
+    method : ``"flank"`` (default): in each sector the fit starts outward of the last bin at or
+        above ``hi_frac`` x the heap's median sector top (the plateau left by the cylinder and
+        the sparse bins near the axis, whose highest particle under-reads the surface, are left
+        out) and stops at the first bin below the band; ``"band"``: every bin inside the band
+        from the axis outward (the rule before December 2026, kept to refit old records)
+    toe_layers : ``"flank"`` only: the band's lower edge is at least this many mean diameters
+        [-] above the floor (on a heap 6 diameters high 0.15 H is below one diameter, and the
+        one-particle layer that rolls out past the toe would be fitted)
 
     Returns
     -------
@@ -92,6 +105,8 @@ def fit_angle(spheres, center=(0.0, 0.0), z0=0.0, n_azimuth=8, bin_width=None, l
         raise ValueError("fit_angle: no particles")
     if bin_width is None:
         bin_width = 2.0 * sum(s[3] for s in spheres) / len(spheres)
+    if method not in ("flank", "band"):
+        raise ValueError(f"fit_angle: method {method!r} is not 'flank' or 'band'")
     cx, cy = center
     height = max(s[2] + s[3] for s in spheres) - z0
     if height <= 0:
@@ -107,11 +122,26 @@ def fit_angle(spheres, center=(0.0, 0.0), z0=0.0, n_azimuth=8, bin_width=None, l
         key = (k, j)
         if top > surf.get(key, -1.0):
             surf[key] = top
+    if method == "flank":
+        # the band is set by the typical top of a sector, not by one particle perched on the heap
+        tops = sorted(max(h for (kk, _), h in surf.items() if kk == k)
+                      for k in {kk for kk, _ in surf})
+        band_h = tops[len(tops) // 2] if len(tops) % 2 else 0.5 * sum(tops[len(tops) // 2 - 1:
+                                                                          len(tops) // 2 + 1])
+        hi_h = hi_frac * band_h
+        lo_h = max(lo_frac * band_h, toe_layers * 2.0 * sum(s[3] for s in spheres) / len(spheres))
+    else:
+        hi_h, lo_h = hi_frac * height, lo_frac * height
     sectors = []
     for k in range(n_azimuth):
         pts = []
         j = 0
         nbins = 1 + max(jj for kk, jj in surf if kk == k) if any(kk == k for kk, _ in surf) else 0
+        if method == "flank" and nbins:
+            # start outward of the plateau: after the last bin at or above the band's top (or
+            # after the sector's highest bin if none reaches it)
+            high = [jj for jj in range(nbins) if surf.get((k, jj), -1.0) >= hi_h]
+            j = 1 + (high[-1] if high else max(range(nbins), key=lambda jj: surf.get((k, jj), -1.0)))
         started = False
         while j < nbins:
             h = surf.get((k, j))
@@ -120,9 +150,9 @@ def fit_angle(spheres, center=(0.0, 0.0), z0=0.0, n_azimuth=8, bin_width=None, l
                 if started:
                     break
                 continue
-            if h > hi_frac * height:
+            if h > hi_h:
                 continue
-            if h < lo_frac * height:
+            if h < lo_h:
                 if started:
                     break
                 continue
@@ -137,7 +167,8 @@ def fit_angle(spheres, center=(0.0, 0.0), z0=0.0, n_azimuth=8, bin_width=None, l
     if len(fitted) < max(1, n_azimuth // 2):
         if lo_frac > 0.05 or min_points > 2:
             # a steep or standing heap leaves few bins in the band: widen it once
-            out = fit_angle(spheres, center, z0, n_azimuth, bin_width, 0.05, 0.95, 2)
+            out = fit_angle(spheres, center, z0, n_azimuth, bin_width, 0.05, 0.95, 2, method,
+                            min(toe_layers, 0.5))
             out["widened_band"] = True
             return out
         raise ValueError(f"fit_angle: only {len(fitted)} of {n_azimuth} sectors could be fitted "
@@ -147,7 +178,8 @@ def fit_angle(spheres, center=(0.0, 0.0), z0=0.0, n_azimuth=8, bin_width=None, l
     m = sum(angles) / len(angles)
     sd = math.sqrt(sum((a - m) ** 2 for a in angles) / (len(angles) - 1)) if len(angles) > 1 else 0.0
     return {"angle_deg": m, "angle_std_deg": sd, "sectors": sectors, "n_sectors": len(fitted),
-            "height_m": height, "bin_width_m": bin_width, "widened_band": False}
+            "height_m": height, "bin_width_m": bin_width, "widened_band": False,
+            "method": method, "band_m": [lo_h, hi_h]}
 
 
 def plot_heap(spheres, fit, png, center=(0.0, 0.0), z0=0.0, title=None):

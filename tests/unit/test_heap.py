@@ -29,12 +29,49 @@ def cone(angle_deg, base_r=0.2, d=0.02, center=(0.1, -0.05), seed=1, noise=0.0, 
     return out
 
 
+@pytest.mark.parametrize("method", ["flank", "band"])
 @pytest.mark.parametrize("angle", [20.0, 30.0, 40.0])
-def test_cone_angle_recovered(angle):
-    sph = cone(angle, base_r=0.3)
-    fit = heap.fit_angle(sph, center=(0.1, -0.05), z0=0.0)
-    assert fit["angle_deg"] == pytest.approx(angle, abs=2.5)
+def test_cone_angle_recovered(angle, method):
+    # a lattice cone's surface is a staircase of one-diameter steps; at 20 deg a 0.3 m base has
+    # only 5 of them and any highest-top estimator reads ~2.5 deg low, so the base is 0.5 m here
+    sph = cone(angle, base_r=0.5)
+    fit = heap.fit_angle(sph, center=(0.1, -0.05), z0=0.0, method=method)
+    assert fit["angle_deg"] == pytest.approx(angle, abs=2.0)
     assert fit["n_sectors"] == 8
+
+
+def random_heap(angle, base_r=0.35, d=0.02, cap_frac=0.8, seed=1, solid_fraction=0.55):
+    """Spheres at random (Poisson) centres filling a cone truncated at cap_frac of its height:
+    like a settled heap, the surface is rough, the top is a plateau, and the bins near the axis
+    (small area) hold few particle tops."""
+    rng = random.Random(seed)
+    t = math.tan(math.radians(angle))
+    h = base_r * t
+    cap = cap_frac * h
+    n = int(solid_fraction * math.pi * base_r ** 2 * h / 3 / (4.0 / 3.0 * math.pi * (d / 2) ** 3))
+    out = []
+    while len(out) < n:
+        x, y, z = rng.uniform(-base_r, base_r), rng.uniform(-base_r, base_r), rng.uniform(0, h)
+        if d / 2 <= z and z + d / 2 <= min(h - t * math.hypot(x, y), cap):
+            out.append((x, y, z, d / 2))
+    return out
+
+
+@pytest.mark.parametrize("angle", [25.0, 35.0])
+def test_flank_fit_reads_a_rough_plateaued_heap(angle):
+    # the 'band' rule fits the plateau edge and the sparse bins near the axis too and reads
+    # 5-8 deg low on such a heap (measured 19.5 / 22.7 / 27.6 deg for 25 / 30 / 35 deg)
+    sph = random_heap(angle)
+    flank = heap.fit_angle(sph, method="flank")
+    band = heap.fit_angle(sph, method="band")
+    assert flank["angle_deg"] == pytest.approx(angle, abs=1.5)
+    assert band["angle_deg"] < angle - 3.0
+    assert flank["method"] == "flank" and flank["band_m"][1] < flank["height_m"]
+
+
+def test_unknown_fit_method_raises():
+    with pytest.raises(ValueError, match="method"):
+        heap.fit_angle(cone(30.0), method="median")
 
 
 def test_flat_top_is_excluded():

@@ -58,11 +58,19 @@ PARAMS = [
           "(dampGravity=False); 0 = none (dissipation only by restitution)", "numerical",
           mechanism=True),
     # numerics
+    Param("young_scale", 1.0, "-", 0.001, 1.0, "multiplies the soil's shear (so Young's) modulus: "
+          "a softer soil for a longer time step dt ~ 1/sqrt(G) (1 = seed 001 §2.1, 1.0 MPa); "
+          "the heap angle is insensitive to it while the overlap stays small (docs/calibration.md)",
+          "numerical (stiffness reduction, e.g. Lommen et al. 2014, Particuology 12:107)"),
     Param("dt_factor", 0.5, "-", 0.05, 0.9, "time step / P-wave time step", "numerical"),
     Param("alpha_kr", 1.0, "-", 0.01, 100.0, "rolling stiffness k_r = alpha_kr E* R^3 [N m/rad]",
           "numerical"),
     Param("settle_max_s", 3.0, "s", 0.1, 60.0, "max simulated time for the heap to come to rest "
           "after the lift", "numerical"),
+    Param("fit_method", "flank", "-", doc="free-surface fit rule of paddydem.heap.fit_angle: "
+          "'flank' (outward of the plateau, above the toe) or 'band' (the rule before December "
+          "2026; reads 5-8 deg low on a rough heap with a plateau)", source="numerical",
+          kind="str", choices=("flank", "band")),
     Param("n_azimuth", 8, "-", 2, 36, "sectors of the angle fit", "numerical", kind="int"),
     Param("save_particles", True, "-", doc="write heap.csv (x, y, z, r) for the figure",
           source="numerical", kind="bool"),

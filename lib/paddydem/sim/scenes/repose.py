@@ -47,7 +47,13 @@ def material_set(params):
     over[(SOIL, SOIL, "surface_energy")] = p["surface_energy"] * scale
     mset = mset.with_pairs(over, why="repose table")
     # the material's diameter sets the rolling stiffness k_r = alpha_kr E* R^3 of the pair table
-    return mset.with_material(SOIL, why="repose: particle size", diameter=2 * p["r_mean"])
+    mset = mset.with_material(SOIL, why="repose: particle size", diameter=2 * p["r_mean"])
+    if p.get("young_scale", 1.0) != 1.0:
+        # a softer soil for a longer time step (E* and k_r scale with G; dt with 1/sqrt(G))
+        g = mset.material(SOIL)["shear_modulus"]
+        mset = mset.with_material(SOIL, why="repose: young_scale",
+                                  shear_modulus=g * p["young_scale"])
+    return mset
 
 
 def run(params, run):
@@ -144,7 +150,8 @@ def run(params, run):
     cull()
     spheres = [(b.state.pos[0], b.state.pos[1], b.state.pos[2], b.shape.radius)
                for b in O.bodies if b is not None and b.dynamic and hasattr(b.shape, "radius")]
-    fit = heap.fit_angle(spheres, center=(0.0, 0.0), z0=0.0, n_azimuth=p["n_azimuth"])
+    fit = heap.fit_angle(spheres, center=(0.0, 0.0), z0=0.0, n_azimuth=p["n_azimuth"],
+                         method=p["fit_method"])
     if fit["height_m"] > 0.85 * H or fit["angle_deg"] < -2.0:
         # a column that stood (cohesive) has no free-surface angle: not a heap
         raise RuntimeError(f"the column did not collapse into a heap (height {fit['height_m']:.3f} m"
@@ -162,6 +169,7 @@ def run(params, run):
     res = {
         "angle_deg": fit["angle_deg"], "angle_std_deg": fit["angle_std_deg"],
         "n_sectors": fit["n_sectors"], "heap_height_m": fit["height_m"],
+        "fit_method": fit["method"], "fit_band_m": fit["band_m"],
         "sector_angles_deg": [s.get("angle_deg") for s in fit["sectors"]],
         "n_particles": len(pk), "n_stubble": n_stubble, "n_lost": lost["n"],
         "at_rest": bool(ok), "final_unbalanced": info.get("unbalanced"),
