@@ -3,6 +3,7 @@
     PYTHONPATH=lib python3 scripts/study_calibration.py --profile smoke
     PYTHONPATH=lib python3 scripts/study_calibration.py --profile standard [--target-angle 36.0]
         [--target-shear 50e3:59e3,100e3:85e3,150e3:111e3] [--study NAME] [-j 1]
+    PYTHONPATH=lib python3 scripts/study_calibration.py --profile paper -j 2   # 5,400-sphere heaps
 
 Every simulation goes through yade-batch tables and run records (:mod:`paddydem.batch`); finished
 runs are never redone, so an interrupted study resumes where it stopped. Output in
@@ -409,7 +410,7 @@ def parse_shear(text):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--profile", default="standard", choices=["smoke", "standard"])
+    ap.add_argument("--profile", default="standard", choices=["smoke", "standard", "paper"])
     ap.add_argument("--target-angle", type=float, default=None, help="target angle [deg]")
     ap.add_argument("--target-shear", default=None,
                     help="target shear stresses 'sigma:tau,...' [Pa], e.g. 50e3:59e3,100e3:85e3")
