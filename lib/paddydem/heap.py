@@ -103,8 +103,9 @@ def fit_angle(spheres, center=(0.0, 0.0), z0=0.0, n_azimuth=8, bin_width=None, l
     spheres = [tuple(s) for s in spheres]
     if not spheres:
         raise ValueError("fit_angle: no particles")
+    d_mean = 2.0 * sum(s[3] for s in spheres) / len(spheres)
     if bin_width is None:
-        bin_width = 2.0 * sum(s[3] for s in spheres) / len(spheres)
+        bin_width = d_mean
     if method not in ("flank", "band"):
         raise ValueError(f"fit_angle: method {method!r} is not 'flank' or 'band'")
     cx, cy = center
@@ -129,7 +130,7 @@ def fit_angle(spheres, center=(0.0, 0.0), z0=0.0, n_azimuth=8, bin_width=None, l
         band_h = tops[len(tops) // 2] if len(tops) % 2 else 0.5 * sum(tops[len(tops) // 2 - 1:
                                                                           len(tops) // 2 + 1])
         hi_h = hi_frac * band_h
-        lo_h = max(lo_frac * band_h, toe_layers * 2.0 * sum(s[3] for s in spheres) / len(spheres))
+        lo_h = max(lo_frac * band_h, toe_layers * d_mean)
     else:
         hi_h, lo_h = hi_frac * height, lo_frac * height
     sectors = []
