@@ -21,8 +21,10 @@ from paddydem import batch, fieldstats, paperdata, paths, tables  # noqa: E402
 
 RPM = 2 * np.pi / 60
 MACHINES = {
-    "CK": {"n_shafts": 1, "depth": 0.115, "rear_offset_z": 0.0},
-    "DT": {"n_shafts": 2, "depth": 0.21, "rear_offset_z": -0.0733},
+    # both machines are set by the depth of their deepest shaft (front_depth 0: the standard
+    # profile's front_depth 0.13 would put CK's one shaft at 130 mm)
+    "CK": {"n_shafts": 1, "depth": 0.115, "rear_offset_z": 0.0, "front_depth": 0.0},
+    "DT": {"n_shafts": 2, "depth": 0.21, "rear_offset_z": -0.0733, "front_depth": 0.0},
 }
 COMMON = {"rotation_speed": 273.6 * RPM, "forward_speed": 0.6}
 SEEDS = {"smoke": [1, 2], "standard": [1, 2, 3], "paper": [1, 2, 3]}

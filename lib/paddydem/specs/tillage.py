@@ -3,12 +3,15 @@
 Seed 001 (Zhang et al. 2025, IJABE 18(5): 171-180, DOI 10.25165/ijabe.20251805.9300). SI units:
 rotation speed in rad/s (270 r/min = 28.274 rad/s), lengths in m. ``rear_offset_z`` is the seed's
 Ln (rear shaft height relative to the front shaft; negative = rear shaft lower, Table 5 levels
-0, -0.04, -0.08 m); the rear shaft works at ``depth`` and the front one at ``depth + Ln``.
+0, -0.04, -0.08 m). By default the rear shaft works at ``depth`` and the front one at
+``depth + Ln``; the standard and paper profiles set ``front_depth`` 0.13 m, the seed's reading
+(§3.1: the front shaft at a fixed depth, the rear one Ln below it), which gave Ln the seed's
+effects in the third standard study (docs/tillage.md).
 
 Profiles: ``profile`` presets the sizes of parameters that a table leaves at their default
 (``PROFILES`` below; a table column always wins). 'standard' = a 0.15 m slice (two flanges per
-shaft) of a 1.5 m bin, a tenth of the straw load on x 0.2-1.1 m, measured zone from x = 0.4 m, half
-the clump time step; 'smoke' = one shaft in a 0.6 m bin, no straw (tests, < 60 s);
+shaft) of a 1.5 m bin, closed entry, a tenth of the straw load on x 0.2-1.1 m, measured zone and
+torque windows from x = 0.4 m, the front shaft at 130 mm, half the clump time step; 'smoke' = one shaft in a 0.6 m bin, no straw (tests, < 60 s);
 'paper' = the seed's full 4 m x 1 m bin with 0.9 m shafts (hours; not run here).
 """
 from paddydem.parameters import Param
@@ -18,11 +21,11 @@ RPM = 2 * 3.141592653589793 / 60.0
 PROFILES = {
     "standard": {"length": 1.5, "zone_start": 0.4, "straw_start": 0.2, "straw_length": 0.9,
                  "straw_load_fraction": 0.1, "clump_dt_scale": 0.5, "entry_wall": 1,
-                 "window_start_x": 0.4},
+                 "window_start_x": 0.4, "front_depth": 0.13},
     "smoke": {"n_shafts": 1, "length": 0.6, "width": 0.15, "straw_load_fraction": 0.0,
               "stubble": 0, "frame": 0, "snapshots": 0},
     "paper": {"length": 4.0, "width": 0.9, "straw_load_fraction": 1.0, "stubble": 1,
-              "entry_wall": 1, "window_start_x": 0.4},
+              "entry_wall": 1, "window_start_x": 0.4, "front_depth": 0.13},
 }
 
 PARAMS = [
