@@ -24,6 +24,7 @@ References: the lifted-cylinder accumulation-angle test of seed 000 (EDEM), meas
 fitting the heap profile from images; here the fit is of the particles' surface directly.
 """
 import math
+import statistics
 
 __all__ = ["fit_angle", "linear_fit", "mean_ci", "t975", "plot_heap"]
 
@@ -125,10 +126,8 @@ def fit_angle(spheres, center=(0.0, 0.0), z0=0.0, n_azimuth=8, bin_width=None, l
             surf[key] = top
     if method == "flank":
         # the band is set by the typical top of a sector, not by one particle perched on the heap
-        tops = sorted(max(h for (kk, _), h in surf.items() if kk == k)
-                      for k in {kk for kk, _ in surf})
-        band_h = tops[len(tops) // 2] if len(tops) % 2 else 0.5 * sum(tops[len(tops) // 2 - 1:
-                                                                          len(tops) // 2 + 1])
+        band_h = statistics.median(max(h for (kk, _), h in surf.items() if kk == k)
+                                   for k in {kk for kk, _ in surf})
         hi_h = hi_frac * band_h
         lo_h = max(lo_frac * band_h, toe_layers * d_mean)
     else:
