@@ -70,6 +70,10 @@ def load_factors():
 REDO_STALE = False
 
 
+class AllRunsFailed(SystemExit):
+    """Every run of a stage failed (e.g. every column stood): a one-line exit unless caught."""
+
+
 def run_rows(scene, study, stage, rows, jobs):
     """Run rows (dicts with description) of a scene as sub-study ``<study>_<stage>``."""
     name = f"{study}_{stage}"
@@ -83,7 +87,7 @@ def run_rows(scene, study, stage, rows, jobs):
     if failed:
         log(f"{name}: {len(failed)} run(s) failed and are left out: {'; '.join(failed)}")
     if df.empty:
-        raise SystemExit(f"{name}: every run failed")
+        raise AllRunsFailed(f"{name}: every run failed")
     keep = [r["description"] for r in rows if r["description"] in set(df["description"])]
     return df.set_index("description").loc[keep].reset_index()
 
@@ -491,7 +495,18 @@ def main(argv=None):
     best = None
     prev = None
     for rnd in range(prof["refine_rounds"] + 1):
-        stat, angles, dfv = verify(study, f"verify{rnd}", params, prof["verify_seeds"], args.jobs)
+        try:
+            stat, angles, dfv = verify(study, f"verify{rnd}", params, prof["verify_seeds"],
+                                       args.jobs)
+        except AllRunsFailed as exc:
+            if rnd == 0:
+                raise
+            # a refinement step into a region where no heap forms (every column stood) ends the
+            # refinement; the best round so far stands
+            rounds.append({"params": {k: params[k] for k in chosen["natural"]},
+                           "tag": _tag(params), "failed": str(exc)})
+            log(f"verify round {rnd}: {kname} {params[kname]:.4g}: {exc}; refinement stops")
+            break
         err = calibration.percent_error(stat["mean"], target)
         rounds.append({"params": {k: params[k] for k in chosen["natural"]}, "angles": angles,
                        "tag": _tag(params),
