@@ -495,6 +495,7 @@ def main(argv=None):
     best = None
     prev = None
     for rnd in range(prof["refine_rounds"] + 1):
+        entry = {"params": {k: params[k] for k in chosen["natural"]}, "tag": _tag(params)}
         try:
             stat, angles, dfv = verify(study, f"verify{rnd}", params, prof["verify_seeds"],
                                        args.jobs)
@@ -503,15 +504,12 @@ def main(argv=None):
                 raise
             # a refinement step into a region where no heap forms (every column stood) ends the
             # refinement; the best round so far stands
-            rounds.append({"params": {k: params[k] for k in chosen["natural"]},
-                           "tag": _tag(params), "failed": str(exc)})
+            rounds.append(dict(entry, failed=str(exc)))
             log(f"verify round {rnd}: {kname} {params[kname]:.4g}: {exc}; refinement stops")
             break
         err = calibration.percent_error(stat["mean"], target)
-        rounds.append({"params": {k: params[k] for k in chosen["natural"]}, "angles": angles,
-                       "tag": _tag(params),
-                       "mean": stat["mean"], "ci95": stat["ci95"], "std": stat["std"],
-                       "error_pct": err})
+        rounds.append(dict(entry, angles=angles, mean=stat["mean"], ci95=stat["ci95"],
+                           std=stat["std"], error_pct=err))
         log(f"verify round {rnd}: {kname} {params[kname]:.4g}: angle {stat['mean']:.2f} +- "
             f"{stat['ci95']:.2f} (95 % CI), error {err:+.2f} %")
         if best is None or abs(err) < abs(best["error_pct"]):

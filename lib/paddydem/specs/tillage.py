@@ -11,7 +11,8 @@ effects in the third standard study (docs/tillage.md).
 Profiles: ``profile`` presets the sizes of parameters that a table leaves at their default
 (``PROFILES`` below; a table column always wins). 'standard' = a 0.15 m slice (two flanges per
 shaft) of a 1.5 m bin, closed entry, a tenth of the straw load on x 0.2-1.1 m, measured zone and
-torque windows from x = 0.4 m, the front shaft at 130 mm, half the clump time step; 'smoke' = one shaft in a 0.6 m bin, no straw (tests, < 60 s);
+torque windows from x = 0.4 m, the front shaft at 130 mm, half the clump time step; 'smoke' = one
+shaft in a 0.6 m bin, no straw (tests, < 60 s);
 'paper' = the seed's full 4 m x 1 m bin with 0.9 m shafts (hours; not run here).
 """
 from paddydem.parameters import Param

@@ -48,7 +48,7 @@ def material_set(params):
     mset = mset.with_pairs(over, why="repose table")
     # the material's diameter sets the rolling stiffness k_r = alpha_kr E* R^3 of the pair table
     mset = mset.with_material(SOIL, why="repose: particle size", diameter=2 * p["r_mean"])
-    if p.get("young_scale", 1.0) != 1.0:
+    if p["young_scale"] != 1.0:
         # a softer soil for a longer time step (E* and k_r scale with G; dt with 1/sqrt(G))
         g = mset.material(SOIL)["shear_modulus"]
         mset = mset.with_material(SOIL, why="repose: young_scale",
