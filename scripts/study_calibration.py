@@ -23,11 +23,16 @@ targets ``data/targets/calibration_targets.json`` unless given on the command li
    surface; we pick the one closest to the design centre (smallest coded distance: least
    extrapolation, lowest prediction variance in a BBD) and list others.
 5. Verification over ``verify_seeds``: mean +- 95 % CI and error %. If the error exceeds the
-   tolerance, up to ``refine_rounds`` secant corrections along the strongest factor (each
-   verified over all seeds again).
+   tolerance, up to ``refine_rounds`` corrections along the strongest factor (each verified over
+   the same seeds again): secant steps until the target is bracketed, then guarded false position
+   (``calibration.next_root_step``), which shrinks the bracket every round even though the seed
+   mean is jagged.
 6. Direct shear (soil-stubble mixture) at 50, 100, 150 kPa with the calibrated soil contact:
-   two shear knobs (bond strength -> intercept, soil-stubble friction -> slope) are fitted to the
-   target stresses by a 2x2 factorial + Newton refinements, then verified.
+   the profile's two shear knobs (standard: soil-soil friction and bond strength, which the angle
+   leaves free) are fitted to the target strengths (``tau_strength_Pa``) by a 2x2 factorial +
+   model-corrected refinements. The angle pins the BBD factors (surface energy, rolling); when a
+   shear knob is also a repose parameter, the angle is verified again with the shear's value
+   (``summary.json`` "joint").
 """
 import argparse
 import json
@@ -316,7 +321,7 @@ def shear_rows(shear_base, knobs, sigmas, tag):
 
 
 def shear_taus(df, sigmas):
-    return np.array([df.loc[df["description"].str.endswith(f"_{int(s / 1e3)}k"), "r.tau_steady_Pa"].iloc[0]
+    return np.array([df.loc[df["description"].str.endswith(f"_{int(s / 1e3)}k"), "r.tau_strength_Pa"].iloc[0]
                      for s in sigmas])
 
 
@@ -363,6 +368,9 @@ def stage_shear(study, shear_base, prof, targets, jobs):
         # correct the model by the observed offset at this point, re-solve
         off = taus - model(x)
         x = least_squares(lambda y: (model(y) + off - tvec) / tvec, x, bounds=(lo, hi)).x
+        if clip_params({k1: x[0], k2: x[1]}, "shear") == knobs:
+            log("shear: the corrected model gives the same knobs again; stopping")
+            break
     return best, history, sigmas, tvec
 
 
@@ -493,7 +501,7 @@ def main(argv=None):
     slope = fit.coefficients[bf[key].symbol] / bf[key].half_range      # deg per natural unit
     rounds = []
     best = None
-    prev = None
+    points = []          # (value of kname, seed-mean angle) of the rounds on the current factor
     for rnd in range(prof["refine_rounds"] + 1):
         entry = {"params": {k: params[k] for k in chosen["natural"]}, "tag": _tag(params)}
         try:
@@ -516,21 +524,20 @@ def main(argv=None):
             best = dict(rounds[-1], round=rnd)
         if abs(err) <= prof["angle_tolerance_pct"]:
             break
-        if prev is not None and params[kname] != prev[0] and stat["mean"] != prev[1]:
-            slope = (stat["mean"] - prev[1]) / (params[kname] - prev[0])   # secant
-        # next value; a factor stuck at its bound hands over to the next strongest factor
+        points.append((params[kname], stat["mean"]))
+        # next value (secant, then guarded false position once the target is bracketed); a
+        # factor stuck at its bound hands over to the next strongest factor
         for _ in range(len(bf)):
-            new = clip_params({kname: params[kname] + (target - stat["mean"]) / slope})[kname]
+            new = clip_params({kname: calibration.next_root_step(points, target, slope)})[kname]
             if new != params[kname]:
                 break
             key = order[(order.index(key) + 1) % len(order)]
             kname = bf[key].name
             slope = fit.coefficients[bf[key].symbol] / bf[key].half_range
-            prev = None
+            points = [(params[kname], stat["mean"])]
         else:
             log("refinement: every factor is at a bound; stopping")
             break
-        prev = (params[kname], stat["mean"])
         params = dict(params, **{kname: new})
     summary["verification"] = {"rounds": rounds, "best": best,
                                "tolerance_pct": prof["angle_tolerance_pct"],
@@ -559,6 +566,25 @@ def main(argv=None):
         summary["shear"] = {"best": {k: v for k, v in sbest.items() if k != "df"}, "history": hist,
                             "mohr_coulomb": mc,
                             "reached": max(abs(e) for e in sbest["err_pct"]) <= prof["shear_tolerance_pct"]}
+        # a shear knob that is also a repose parameter (soil-soil friction) changes the heap: the
+        # angle is verified again with the shear's value, over the same seeds
+        shared = {k: v for k, v in sbest["knobs"].items() if k in parameters.scene_params("repose")
+                  and v != cal.get(k, base2.get(k))}
+        if shared:
+            both = dict(base2, **cal)
+            both.update(shared)
+            try:
+                stat, angles, _ = verify(study, "verify_joint", both, prof["verify_seeds"], args.jobs)
+                err = calibration.percent_error(stat["mean"], target)
+                summary["joint"] = {"params": {k: both[k] for k in list(chosen["natural"]) + list(shared)},
+                                    "angles": angles, "mean": stat["mean"], "ci95": stat["ci95"],
+                                    "std": stat["std"], "error_pct": err,
+                                    "reached": abs(err) <= prof["angle_tolerance_pct"]}
+                log(f"angle with the shear's {shared}: {stat['mean']:.2f} +- {stat['ci95']:.2f} deg, "
+                    f"error {err:+.2f} %")
+            except AllRunsFailed as exc:
+                summary["joint"] = {"params": shared, "failed": str(exc)}
+                log(f"angle with the shear's {shared}: {exc}")
     tables.atomic_write_text(out_dir / "summary.json", json.dumps(summary, indent=1, default=float))
     log(f"summary -> {out_dir / 'summary.json'}")
     return 0

@@ -7,7 +7,7 @@ import math
 
 from paddydem import heap, paths
 
-__all__ = ["mohr_coulomb", "seed_summary", "load_targets", "percent_error"]
+__all__ = ["mohr_coulomb", "seed_summary", "load_targets", "percent_error", "next_root_step"]
 
 
 def mohr_coulomb(sigmas, taus):
@@ -35,6 +35,61 @@ def seed_summary(values):
 def percent_error(value, target):
     """Signed relative error [%] of value versus target."""
     return 100.0 * (value - target) / target
+
+
+def next_root_step(points, target, slope, guard=0.1):
+    """Next value of one factor in the search for ``response(x) = target``.
+
+    The response is a seed mean of DEM runs: monotone on the whole but jagged on the scale of a
+    small tolerance, so an unguarded secant can jump far or oscillate. The rule:
+
+    * once the points bracket the target (one below, one above), false position between the
+      nearest bracket, kept ``guard`` x its width away from either end so that the bracket
+      shrinks every round (it converges on a crossing even where the response is jagged);
+    * otherwise a secant through the last two points when its slope has the sign of ``slope``
+      (the fitted model's), else a step along ``slope`` from the last point.
+
+    Parameters
+    ----------
+    points : [(x, y), ...] evaluated so far for this factor, in order (x in natural units, y the
+        response, e.g. the seed-mean angle [deg])
+    target : the wanted response
+    slope : the model's dy/dx at the start [response per natural unit], not 0
+    guard : smallest distance to a bracket end, as a fraction of the bracket width [-]
+
+    Returns
+    -------
+    float : the next x (unclipped; the caller applies the factor's bounds)
+
+    >>> next_root_step([(1.0, 20.0)], 26.0, 3.0)        # no bracket, model slope: 1 + 6/3
+    3.0
+    >>> next_root_step([(1.0, 20.0), (3.0, 30.0)], 26.0, 3.0)   # bracket: false position
+    2.2
+    >>> next_root_step([(1.0, 20.0), (3.0, 30.0), (1.1, 29.0)], 26.0, 3.0)   # nearest bracket
+    1.066666666667
+    >>> next_root_step([(1.0, 20.0), (1.1, 29.0)], 20.1, 3.0)   # guarded: 0.1 x width from an end
+    1.01
+    """
+    if slope == 0:
+        raise ValueError("slope must not be 0")
+    below = [(x, y) for x, y in points if y < target]
+    above = [(x, y) for x, y in points if y > target]
+    if below and above:
+        # the nearest bracket: the pair (one each side) closest in x
+        xa, ya, xb, yb = min(((a[0], a[1], b[0], b[1]) for a in below for b in above),
+                             key=lambda q: abs(q[2] - q[0]))
+        w = xb - xa
+        if w == 0:
+            return xa
+        x = xa + (target - ya) * w / (yb - ya)
+        lo, hi = sorted((xa + guard * w, xb - guard * w))
+        return round(min(max(x, lo), hi), 12)
+    x0, y0 = points[-1]
+    if len(points) >= 2:
+        x1, y1 = points[-2]
+        if x1 != x0 and (y0 - y1) / (x0 - x1) * slope > 0:
+            slope = (y0 - y1) / (x0 - x1)
+    return round(x0 + (target - y0) / slope, 12)
 
 
 def load_targets(path=None):

@@ -37,6 +37,16 @@ def line(runs, kind, which="tau_peak_Pa"):
     return calibration.mohr_coulomb(sig, tau), tau
 
 
+def test_strength_is_a_smoothed_peak(runs):
+    # tau_strength_Pa: the largest 1 mm running mean of tau, so at most the raw peak and not far
+    # under the end-of-travel mean; the mid-plane share of it is positive and below the total
+    for d, rec in runs.items():
+        r = rec["results"]
+        assert r["tau_strength_Pa"] <= r["tau_peak_Pa"] + 1e-9, (d, r)
+        assert r["tau_strength_Pa"] >= 0.9 * r["tau_steady_Pa"], (d, r)
+        assert 0.0 < r["tau_plane_strength_Pa"] <= 1.2 * r["tau_strength_Pa"], (d, r)
+
+
 def test_servo_holds_normal_stress(runs):
     for d, rec in runs.items():
         assert abs(rec["results"]["sigma_rel_err"]) < 0.05, (d, rec["results"]["sigma_rel_err"])

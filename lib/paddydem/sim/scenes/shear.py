@@ -13,10 +13,14 @@ Phases
    target for 200 steps and the sample is at rest; bonds (``bond_strength`` > 0) form then.
 3. Shear: the lower box moves to ``max_disp_frac`` x L. Every ``record_every`` steps a row of
    ``shear.csv``: displacement u [m], shear stress tau = (sum of x forces on the upper box walls and
-   platen) / L^2 [Pa], normal stress [Pa], platen height [m].
+   platen) / L^2 [Pa], normal stress [Pa], platen height [m], tau's x-wall, y-wall and platen
+   parts [Pa] and the mid-plane particle shear stress [Pa].
 
 Results: ``tau_peak_Pa`` (maximum tau), ``tau_steady_Pa`` (mean tau over the last 25 % of the
-displacement), ``sigma_mean_Pa`` and ``sigma_rel_err`` (servo quality during shear), dilation [m],
+displacement), ``tau_strength_Pa`` (the largest running mean of tau over 2 % of L of travel: the
+peak, or the end value when tau still rises, as ASTM D3080 reads strength; the study calibrates on
+it), ``tau_plane_strength_Pa`` (the same for the x-force across the mid-plane between particles,
+without what the box edges put on pinched particles), ``sigma_mean_Pa`` and ``sigma_rel_err`` (servo quality during shear), dilation [m],
 counts, steps, dt, throughput. The Mohr-Coulomb line over several runs is fitted outside YADE
 (:mod:`paddydem.calibration`).
 """
@@ -28,6 +32,8 @@ from paddydem.records import UnstableSimulation
 SOIL, STEEL, STUBBLE = "soil_plough", "steel", "stubble"
 #: time step factor cap for bonded soil (0.5 x P-wave blew up with CohFrictMat, 0.2 was stable)
 BONDED_DT_FACTOR = 0.2
+#: running-mean window of the strength, as a fraction of the box width [-] (1 mm in a 50 mm box)
+STRENGTH_WINDOW = 0.02
 
 
 def material_set(params):
@@ -183,18 +189,28 @@ def run(params, run):
         n = min(every, n_shear - done)
         O.run(n, True)
         done += n
-        fx = sum(O.forces.f(i)[0] for i in upper_ids) + O.forces.f(platen)[0]
+        fx_xw = sum(O.forces.f(i)[0] for i in upper_ids[:4])
+        fx_yw = sum(O.forces.f(i)[0] for i in upper_ids[4:])
+        fx_pl = O.forces.f(platen)[0]
         u = O.bodies[lower_ids[0]].state.pos[0] - x0
-        rows.append((u, fx / A, state["sigma"], O.bodies[platen].state.pos[2]))
+        rows.append((u, (fx_xw + fx_yw + fx_pl) / A, state["sigma"], O.bodies[platen].state.pos[2],
+                     fx_xw / A, fx_yw / A, fx_pl / A, plane_shear(O, hh) / A))
         if done % (every * 20) == 0:
             _check_finite(O)
     mover.velocity = 0.0
     with open(run.path("shear.csv"), "w") as fh:
-        fh.write("u_m,tau_Pa,sigma_Pa,platen_z_m\n")
+        # tau_Pa = the x-force on the upper box and platen / L^2 (what a shear machine reads), split
+        # into its x-wall, y-wall and platen parts; tau_plane_Pa = the x-force that particles
+        # below the mid-plane put on particles above it / L^2 (the soil's own shear resistance,
+        # without the force the box edges put on particles they pinch)
+        fh.write("u_m,tau_Pa,sigma_Pa,platen_z_m,tau_xwalls_Pa,tau_ywalls_Pa,tau_platen_Pa,"
+                 "tau_plane_Pa\n")
         for row in rows:
-            fh.write("%.6g,%.6g,%.6g,%.6g\n" % row)
+            fh.write(",".join("%.6g" % v for v in row) + "\n")
     taus = [row[1] for row in rows]
     tail = [row for row in rows if row[0] >= 0.75 * umax]
+    strength, u_strength = smoothed_max(rows, 1, STRENGTH_WINDOW * L)
+    plane_strength, _ = smoothed_max(rows, 7, STRENGTH_WINDOW * L)
     sig_shear = [row[2] for row in rows if row[0] >= 0.1 * umax]
     sigma_mean = sum(sig_shear) / len(sig_shear)
     steps = O.iter
@@ -203,6 +219,8 @@ def run(params, run):
     return {
         "tau_peak_Pa": max(taus), "u_peak_m": rows[taus.index(max(taus))][0],
         "tau_steady_Pa": sum(row[1] for row in tail) / len(tail),
+        "tau_strength_Pa": strength, "u_strength_m": u_strength,
+        "tau_plane_strength_Pa": plane_strength,
         "sigma_target_Pa": target, "sigma_mean_Pa": sigma_mean,
         "sigma_rel_err": (sigma_mean - target) / target,
         "dilation_m": rows[-1][3] - z_cons, "u_max_m": umax,
@@ -214,6 +232,47 @@ def run(params, run):
         "packing_file": pk.path.name if pk.path else "",
         "packing_solid_fraction": pk.meta.get("solid_fraction"),
     }
+
+
+def smoothed_max(rows, col, window):
+    """Largest running mean of ``rows[.][col]`` over ``window`` [m] of travel, and its travel [m].
+
+    The shear strength of ASTM D3080: the peak of the curve, or the stress at the end of the
+    travel when the curve still rises; the running mean keeps one noisy row from being the peak.
+    """
+    best, u_best = -math.inf, 0.0
+    j = 0
+    acc = 0.0
+    for i, row in enumerate(rows):
+        acc += row[col]
+        while rows[j][0] < row[0] - window:
+            acc -= rows[j][col]
+            j += 1
+        m = acc / (i - j + 1)
+        if m > best:
+            best, u_best = m, row[0]
+    return best, u_best
+
+
+def plane_shear(O, z_plane):
+    """x-force [N] on the particles whose centre is above ``z_plane`` [m] from those below it.
+
+    YADE applies ``-(normalForce + shearForce)`` to ``id1`` and ``+`` to ``id2``.
+    """
+    from yade.wrapper import Sphere
+    fx = 0.0
+    for i in O.interactions:
+        if not i.isReal:
+            continue
+        b1, b2 = O.bodies[i.id1], O.bodies[i.id2]
+        if not (isinstance(b1.shape, Sphere) and isinstance(b2.shape, Sphere)):
+            continue
+        z1, z2 = b1.state.pos[2], b2.state.pos[2]
+        if (z1 > z_plane) == (z2 > z_plane):
+            continue
+        f = i.phys.normalForce[0] + i.phys.shearForce[0]
+        fx += f if z2 > z_plane else -f
+    return fx
 
 
 def _check_finite(O):
