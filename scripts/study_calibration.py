@@ -80,14 +80,17 @@ class AllRunsFailed(SystemExit):
 
 
 def run_rows(scene, study, stage, rows, jobs):
-    """Run rows (dicts with description) of a scene as sub-study ``<study>_<stage>``."""
+    """Run rows (dicts with description) of a scene as sub-study ``<study>_<stage>``.
+
+    A run that failed (e.g. the column stood) is kept failed on resume, not run again: a scene
+    with the same parameters and seed fails the same way (one thread is deterministic)."""
     name = f"{study}_{stage}"
     sdir = paths.study_dir(name)
     columns = ["description"] + sorted({k for r in rows for k in r} - {"description"})
     table = sdir / "design.table"
     tables.write(table, columns, rows, overwrite=True)
     df = batch.run_study(scene, table, name, jobs=jobs, echo=lambda m: log(m), allow_missing=True,
-                         redo_stale=REDO_STALE)
+                         redo_stale=REDO_STALE, keep_failed=True)
     failed = df.attrs.get("failed", []) + df.attrs.get("missing", [])
     if failed:
         log(f"{name}: {len(failed)} run(s) failed and are left out: {'; '.join(failed)}")
@@ -346,9 +349,8 @@ def stage_shear(study, shear_base, prof, targets, jobs):
         return coef[0] + coef[1] * a + coef[2] * b + coef[3] * a * b
     from scipy.optimize import least_squares
     x = np.array([np.mean(r1), np.mean(r2)])
-    lo, hi = [min(r1), min(r2)], [max(r1) * 2 + 1e-9, max(r2) * 1.5]
-    spec = parameters.scene_params("shear")
-    hi = [min(hi[0], spec[k1].hi), min(hi[1], spec[k2].hi)]
+    # the knobs stay inside the factorial box: the model is a fit there, not beyond
+    lo, hi = [min(r1), min(r2)], [max(r1), max(r2)]
     x = least_squares(lambda x: (model(x) - tvec) / tvec, x, bounds=(lo, hi)).x
     best = None
     for rnd in range(prof["shear_refine_rounds"] + 1):
@@ -566,9 +568,11 @@ def main(argv=None):
         summary["shear"] = {"best": {k: v for k, v in sbest.items() if k != "df"}, "history": hist,
                             "mohr_coulomb": mc,
                             "reached": max(abs(e) for e in sbest["err_pct"]) <= prof["shear_tolerance_pct"]}
-        # a shear knob that is also a repose parameter (soil-soil friction) changes the heap: the
-        # angle is verified again with the shear's value, over the same seeds
-        shared = {k: v for k, v in sbest["knobs"].items() if k in parameters.scene_params("repose")
+        # a shear knob that is a contact value of the loose soil too (profile "angle_shares", e.g.
+        # soil-soil friction) changes the heap: the angle is verified again with the shear's
+        # value, over the same seeds. Bonds are not shared: they stand for the cohesion of the
+        # consolidated sample and form after consolidation; the heap is loose soil.
+        shared = {k: v for k, v in sbest["knobs"].items() if k in prof["angle_shares"]
                   and v != cal.get(k, base2.get(k))}
         if shared:
             both = dict(base2, **cal)

@@ -46,6 +46,9 @@ def material_set(params):
     mset = mset.with_pairs(over, why="shear table")
     # the scaled particles carry the soil's moduli and density; only the size changes
     mset = mset.with_material(SOIL, why="shear: scaled particles", diameter=2 * p["r_mean"])
+    if p["young_scale"] != 1.0:
+        g = mset.material(SOIL)["shear_modulus"]
+        mset = mset.with_material(SOIL, why="shear: young_scale", shear_modulus=g * p["young_scale"])
     if p["stubble_fraction"] > 0:
         mset = mset.with_material(STUBBLE, why="shear: density scaled to soil (quasi-static)",
                                   diameter=2 * p["r_mean"],
