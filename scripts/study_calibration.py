@@ -317,6 +317,57 @@ def verify(study, stage, params, seeds, jobs):
     return calibration.seed_summary(angles), angles, df
 
 
+def refine_angle(study, stage, params, knobs, report, target, prof, rounds_max, jobs,
+                 first_may_fail=True):
+    """Verify ``params`` over the profile's seeds; while the seed mean misses the target by more
+    than the tolerance, move one knob (``calibration.next_root_step``: secant, then guarded false
+    position once bracketed) and verify again, up to ``rounds_max`` more rounds. ``knobs``:
+    [(name, model slope [deg per natural unit])] strongest first; a knob stuck at its bound hands
+    over to the next. Rounds run as sub-studies ``<stage>0``, ``<stage>1``, ...
+
+    Returns (rounds, best): every round's ``params`` (the ``report`` keys), tag, angles, mean,
+    ci95, std, error_pct (or ``failed``), and the best round with its ``round`` and ``stage``."""
+    k = 0
+    kname, slope = knobs[k]
+    rounds, best = [], None
+    points = []          # (value of kname, seed-mean angle) of the rounds on the current knob
+    for rnd in range(rounds_max + 1):
+        entry = {"params": {key: params[key] for key in report}, "tag": _tag(params),
+                 "stage": f"{stage}{rnd}"}
+        try:
+            stat, angles, _ = verify(study, f"{stage}{rnd}", params, prof["verify_seeds"], jobs)
+        except AllRunsFailed as exc:
+            if rnd == 0 and not first_may_fail:
+                raise
+            # a step into a region where no heap forms (every column stood) ends the refinement;
+            # the best round so far stands
+            rounds.append(dict(entry, failed=str(exc)))
+            log(f"{stage} round {rnd}: {kname} {params[kname]:.4g}: {exc}; refinement stops")
+            break
+        err = calibration.percent_error(stat["mean"], target)
+        rounds.append(dict(entry, angles=angles, mean=stat["mean"], ci95=stat["ci95"],
+                           std=stat["std"], error_pct=err))
+        log(f"{stage} round {rnd}: {kname} {params[kname]:.4g}: angle {stat['mean']:.2f} +- "
+            f"{stat['ci95']:.2f} (95 % CI), error {err:+.2f} %")
+        if best is None or abs(err) < abs(best["error_pct"]):
+            best = dict(rounds[-1], round=rnd)
+        if abs(err) <= prof["angle_tolerance_pct"]:
+            break
+        points.append((params[kname], stat["mean"]))
+        for _ in range(len(knobs)):
+            new = clip_params({kname: calibration.next_root_step(points, target, slope)})[kname]
+            if new != params[kname]:
+                break
+            k = (k + 1) % len(knobs)
+            kname, slope = knobs[k]
+            points = [(params[kname], stat["mean"])]
+        else:
+            log(f"{stage}: every knob is at a bound; stopping")
+            break
+        params = dict(params, **{kname: new})
+    return rounds, best
+
+
 # ------------------------------------------------------------------ stage 6: direct shear
 def shear_rows(shear_base, knobs, sigmas, tag):
     return [dict(shear_base, **knobs, normal_stress=float(s), description=f"{tag}_{int(s / 1e3)}k")
@@ -364,7 +415,7 @@ def stage_shear(study, shear_base, prof, targets, jobs):
         log(f"shear round {rnd}: {knobs} tau {np.round(taus / 1e3, 2)} kPa, err {np.round(err, 2)} %")
         if best is None or np.max(np.abs(err)) < np.max(np.abs(best["err_pct"])):
             best = {"knobs": knobs, "tau_Pa": taus.tolist(), "err_pct": err.tolist(),
-                    "round": rnd, "tag": vtag, "df": df}
+                    "round": rnd, "stage": f"shear_v{rnd}", "tag": vtag}
         if np.max(np.abs(err)) <= prof["shear_tolerance_pct"]:
             break
         # correct the model by the observed offset at this point, re-solve
@@ -380,7 +431,7 @@ def shear_pngs(study, best, sigmas, tvec, out_dir):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    run_root = paths.OUT / f"{study}_shear_v{best['round']}" / "runs"
+    run_root = paths.OUT / f"{study}_{best['stage']}" / "runs"
     fig, ax = plt.subplots(figsize=(5, 3.5))
     peaks, steadies = [], []
     for s in sigmas:
@@ -399,7 +450,7 @@ def shear_pngs(study, best, sigmas, tvec, out_dir):
     mct = calibration.mohr_coulomb(sigmas, tvec)
     fig, ax = plt.subplots(figsize=(5, 3.5))
     s = np.linspace(0, max(sigmas) * 1.1, 10)
-    ax.plot(np.array(sigmas) / 1e3, taus / 1e3, "ko", label="simulation (steady)")
+    ax.plot(np.array(sigmas) / 1e3, taus / 1e3, "ko", label="simulation (strength)")
     ax.plot(s / 1e3, (mc["c_Pa"] + s * mc["tan_phi"]) / 1e3, "k-",
             label=f"c {mc['c_Pa'] / 1e3:.1f} kPa, phi {mc['phi_deg']:.1f} deg, R2 {mc['r2']:.3f}")
     ax.plot(np.array(sigmas) / 1e3, tvec / 1e3, "r^", label="target")
@@ -496,57 +547,18 @@ def main(argv=None):
     chosen = sols[0]
     surface_png(fit, bf, chosen["coded"], out_dir / "response_surface.png", target)
     params = dict(base2, **clip_params(chosen["natural"]))
-    # 5. verify (+ secant refinement along the strongest BBD factor)
-    order = sorted(range(len(bf)), key=lambda j: -abs(fit.coefficients[bf[j].symbol]))
-    key = order[0]
-    kname = bf[key].name
-    slope = fit.coefficients[bf[key].symbol] / bf[key].half_range      # deg per natural unit
-    rounds = []
-    best = None
-    points = []          # (value of kname, seed-mean angle) of the rounds on the current factor
-    for rnd in range(prof["refine_rounds"] + 1):
-        entry = {"params": {k: params[k] for k in chosen["natural"]}, "tag": _tag(params)}
-        try:
-            stat, angles, dfv = verify(study, f"verify{rnd}", params, prof["verify_seeds"],
-                                       args.jobs)
-        except AllRunsFailed as exc:
-            if rnd == 0:
-                raise
-            # a refinement step into a region where no heap forms (every column stood) ends the
-            # refinement; the best round so far stands
-            rounds.append(dict(entry, failed=str(exc)))
-            log(f"verify round {rnd}: {kname} {params[kname]:.4g}: {exc}; refinement stops")
-            break
-        err = calibration.percent_error(stat["mean"], target)
-        rounds.append(dict(entry, angles=angles, mean=stat["mean"], ci95=stat["ci95"],
-                           std=stat["std"], error_pct=err))
-        log(f"verify round {rnd}: {kname} {params[kname]:.4g}: angle {stat['mean']:.2f} +- "
-            f"{stat['ci95']:.2f} (95 % CI), error {err:+.2f} %")
-        if best is None or abs(err) < abs(best["error_pct"]):
-            best = dict(rounds[-1], round=rnd)
-        if abs(err) <= prof["angle_tolerance_pct"]:
-            break
-        points.append((params[kname], stat["mean"]))
-        # next value (secant, then guarded false position once the target is bracketed); a
-        # factor stuck at its bound hands over to the next strongest factor
-        for _ in range(len(bf)):
-            new = clip_params({kname: calibration.next_root_step(points, target, slope)})[kname]
-            if new != params[kname]:
-                break
-            key = order[(order.index(key) + 1) % len(order)]
-            kname = bf[key].name
-            slope = fit.coefficients[bf[key].symbol] / bf[key].half_range
-            points = [(params[kname], stat["mean"])]
-        else:
-            log("refinement: every factor is at a bound; stopping")
-            break
-        params = dict(params, **{kname: new})
+    # 5. verify (+ refinement along the strongest BBD factor, handing over at a bound)
+    # strongest first by the coded coefficient (scale-free); slopes in deg per natural unit
+    knobs = [(f.name, fit.coefficients[f.symbol] / f.half_range)
+             for f in sorted(bf, key=lambda f: -abs(fit.coefficients[f.symbol]))]
+    rounds, best = refine_angle(study, "verify", params, knobs, list(chosen["natural"]), target,
+                                prof, prof["refine_rounds"], args.jobs, first_may_fail=False)
     summary["verification"] = {"rounds": rounds, "best": best,
                                "tolerance_pct": prof["angle_tolerance_pct"],
                                "reached": abs(best["error_pct"]) <= prof["angle_tolerance_pct"]}
     # heap figure of the best verification run (first seed)
-    vb = paths.OUT / f"{study}_verify{best['round']}" / "runs" / \
-        f"verify{best['round']}_{best['tag']}_s{prof['verify_seeds'][0]}"
+    vb = paths.OUT / f"{study}_{best['stage']}" / "runs" / \
+        f"{best['stage']}_{best['tag']}_s{prof['verify_seeds'][0]}"
     try:
         sph = pd.read_csv(vb / "heap.csv").to_numpy().tolist()
         fitj = json.loads((vb / "fit.json").read_text())
@@ -565,30 +577,50 @@ def main(argv=None):
         sbest, hist, sigmas, tvec = stage_shear(study, clip_params(shear_base, "shear"), prof,
                                                 shear_t, args.jobs)
         mc = shear_pngs(study, sbest, sigmas, tvec, out_dir)
-        summary["shear"] = {"best": {k: v for k, v in sbest.items() if k != "df"}, "history": hist,
+        summary["shear"] = {"best": sbest, "history": hist,
                             "mohr_coulomb": mc,
                             "reached": max(abs(e) for e in sbest["err_pct"]) <= prof["shear_tolerance_pct"]}
-        # a shear knob that is a contact value of the loose soil too (profile "angle_shares", e.g.
-        # soil-soil friction) changes the heap: the angle is verified again with the shear's
-        # value, over the same seeds. Bonds are not shared: they stand for the cohesion of the
-        # consolidated sample and form after consolidation; the heap is loose soil.
+        # joint calibration: a shear knob that is a contact value of the loose soil too (profile
+        # "angle_shares": soil-soil friction, rolling) is pinned by the shear, and the angle is
+        # solved again on the BBD factors left (surface energy first), over the same seeds; the
+        # shear is then checked at the final values. Bonds are not shared: they stand for the
+        # cohesion of the consolidated sample and form after consolidation; the heap is loose.
         shared = {k: v for k, v in sbest["knobs"].items() if k in prof["angle_shares"]
                   and v != cal.get(k, base2.get(k))}
         if shared:
             both = dict(base2, **cal)
             both.update(shared)
-            try:
-                stat, angles, _ = verify(study, "verify_joint", both, prof["verify_seeds"], args.jobs)
-                err = calibration.percent_error(stat["mean"], target)
-                summary["joint"] = {"params": {k: both[k] for k in list(chosen["natural"]) + list(shared)},
-                                    "angles": angles, "mean": stat["mean"], "ci95": stat["ci95"],
-                                    "std": stat["std"], "error_pct": err,
-                                    "reached": abs(err) <= prof["angle_tolerance_pct"]}
-                log(f"angle with the shear's {shared}: {stat['mean']:.2f} +- {stat['ci95']:.2f} deg, "
-                    f"error {err:+.2f} %")
-            except AllRunsFailed as exc:
-                summary["joint"] = {"params": shared, "failed": str(exc)}
-                log(f"angle with the shear's {shared}: {exc}")
+            left = [kv for kv in knobs if kv[0] not in shared]
+            report = list(dict.fromkeys(list(chosen["natural"]) + list(shared)))
+            jrounds, jbest = refine_angle(study, "joint", both, left or knobs[:1], report, target,
+                                          prof, prof["refine_rounds"] if left else 0, args.jobs)
+            summary["joint"] = {"pinned_by_shear": shared, "angle_knobs": [k for k, _ in left],
+                                "rounds": jrounds, "best": jbest,
+                                "reached": jbest is not None and
+                                abs(jbest["error_pct"]) <= prof["angle_tolerance_pct"]}
+            if jbest is not None:
+                fin = dict(shear_base, **sbest["knobs"])
+                fin.update({k: v for k, v in jbest["params"].items() if k in prof["angle_shares"]})
+                fin = clip_params(fin, "shear")
+                ftag = f"j_{_tag(fin)}"
+                df = run_rows("shear", study, "shear_joint", shear_rows(fin, {}, sigmas, ftag),
+                              args.jobs)
+                taus = shear_taus(df, sigmas)
+                err = 100 * (taus - tvec) / tvec
+                jshear = {"knobs": sbest["knobs"], "tau_Pa": taus.tolist(), "err_pct": err.tolist(),
+                          "stage": "shear_joint", "tag": ftag}
+                mc = shear_pngs(study, jshear, sigmas, tvec, out_dir)
+                summary["joint"]["shear"] = dict(jshear, mohr_coulomb=mc, reached=bool(
+                    max(abs(e) for e in err) <= prof["shear_tolerance_pct"]))
+                log(f"joint: angle {jbest['mean']:.2f} deg ({jbest['error_pct']:+.2f} %), shear "
+                    f"{np.round(taus / 1e3, 2)} kPa, err {np.round(err, 2)} %")
+                jb = paths.OUT / f"{study}_{jbest['stage']}" / "runs" / \
+                    f"{jbest['stage']}_{jbest['tag']}_s{prof['verify_seeds'][0]}"
+                try:
+                    heap.plot_heap(pd.read_csv(jb / "heap.csv").to_numpy().tolist(),
+                                   json.loads((jb / "fit.json").read_text()), out_dir / "heap.png")
+                except OSError as exc:
+                    log(f"no joint heap figure: {exc}")
     tables.atomic_write_text(out_dir / "summary.json", json.dumps(summary, indent=1, default=float))
     log(f"summary -> {out_dir / 'summary.json'}")
     return 0

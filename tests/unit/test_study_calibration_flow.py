@@ -1,0 +1,86 @@
+"""The calibration driver's logic end to end, without YADE: scripts/study_calibration.py with its
+``run_rows`` replaced by closed-form responses.
+
+This tests the study's bookkeeping and search (PB -> steepest ascent -> BBD -> solve -> angle
+refinement -> shear knobs -> joint re-solve of the angle -> final shear check), not physics: the
+responses below are made-up smooth functions, chosen so that a correct driver can reach both
+targets. The physics of the heap and the shear box is tested with real scenes in tests/scenes.
+"""
+import json
+import math
+
+import pandas as pd
+import pytest
+
+from paddydem import paths
+
+
+def angle_of(p):
+    # [deg] rises with surface energy and rolling, a little with soil-steel rolling; soil-soil
+    # friction lowers it slightly (as the PB screening found); a seed adds a small scatter
+    jag = 0.3 * math.sin(7.0 * p["seed"])
+    return (14.0 + 2.0 * p["surface_energy"] + 25.0 * p["rolling_ss"] + 20.0 * p["rolling_sw"]
+            - 3.0 * p["friction_ss"] + jag)
+
+
+def tau_of(p):
+    # [Pa] Mohr-Coulomb line: friction and rolling set the slope, surface energy the intercept
+    tan_phi = 0.15 + 0.25 * p["friction_ss"] + 0.6 * p["rolling_ss"]
+    return 15e3 + 6e3 * p.get("surface_energy", 0.0) + p["normal_stress"] * tan_phi
+
+
+@pytest.fixture
+def study(load_script, monkeypatch, tmp_path):
+    mod = load_script("study_calibration")
+    monkeypatch.setattr(paths, "OUT", tmp_path)
+    calls = []
+
+    def fake_run_rows(scene, study, stage, rows, jobs):
+        calls.append((scene, stage, len(rows)))
+        out = []
+        for r in rows:
+            full = dict(r)
+            if scene == "repose":
+                out.append({"description": r["description"], "r.angle_deg": angle_of(full)})
+            else:
+                tau = tau_of(full)
+                d = tmp_path / f"{study}_{stage}" / "runs" / r["description"]
+                d.mkdir(parents=True, exist_ok=True)
+                (d / "shear.csv").write_text("u_m,tau_Pa\n0,0\n0.01,%g\n" % tau)
+                out.append({"description": r["description"], "r.tau_strength_Pa": tau,
+                            "r.tau_peak_Pa": tau})
+        return pd.DataFrame(out)
+    monkeypatch.setattr(mod, "run_rows", fake_run_rows)
+    return mod, calls, tmp_path
+
+
+def test_angle_and_shear_targets_reached_jointly(study):
+    mod, calls, out = study
+    assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "flow"]) == 0
+    s = json.loads((out / "flow" / "summary.json").read_text())
+    tol = s["verification"]["tolerance_pct"]
+    # the first verification and refinement work on the BBD factors
+    assert s["verification"]["best"]["stage"].startswith("verify")
+    # the shear pins soil-soil friction and rolling; the angle is solved again on what is left
+    joint = s["joint"]
+    assert set(joint["pinned_by_shear"]) <= {"friction_ss", "rolling_ss"}
+    assert joint["pinned_by_shear"]
+    assert not set(joint["angle_knobs"]) & set(joint["pinned_by_shear"])
+    assert joint["reached"], joint["rounds"]
+    assert abs(joint["best"]["error_pct"]) <= tol
+    # the final shear check uses the joint values: every stress within a few % of its target
+    assert max(abs(e) for e in joint["shear"]["err_pct"]) < 3.0, joint["shear"]
+    for name in ("pb_pareto.png", "response_surface.png", "shear_curves.png", "mohr_coulomb.png"):
+        assert (out / "flow" / name).stat().st_size > 0
+    stages = [c[1] for c in calls]
+    assert "shear_joint" in stages and any(st.startswith("joint") for st in stages)
+
+
+def test_a_different_target_moves_the_solution(study):
+    mod, _, out = study
+    mod.main(["--profile", "standard", "--target-angle", "24", "--study", "t24", "--skip-shear"])
+    mod.main(["--profile", "standard", "--target-angle", "30", "--study", "t30", "--skip-shear"])
+    a = json.loads((out / "t24" / "summary.json").read_text())["verification"]
+    b = json.loads((out / "t30" / "summary.json").read_text())["verification"]
+    assert a["reached"] and b["reached"]
+    assert a["best"]["mean"] < b["best"]["mean"]
