@@ -28,11 +28,13 @@ targets ``data/targets/calibration_targets.json`` unless given on the command li
    (``calibration.next_root_step``), which shrinks the bracket every round even though the seed
    mean is jagged.
 6. Direct shear (soil-stubble mixture) at 50, 100, 150 kPa with the calibrated soil contact:
-   the profile's two shear knobs (standard: soil-soil friction and bond strength, which the angle
-   leaves free) are fitted to the target strengths (``tau_strength_Pa``) by a 2x2 factorial +
-   model-corrected refinements. The angle pins the BBD factors (surface energy, rolling); when a
-   shear knob is also a repose parameter, the angle is verified again with the shear's value
-   (``summary.json`` "joint").
+   the profile's two shear knobs (standard: soil-soil friction and rolling friction, on the
+   heap's contact law) are fitted to the target strengths (``tau_strength_Pa``) by a 2x2
+   factorial + model-corrected refinements inside the factorial box.
+7. Joint: the knobs the shear pinned that are loose-soil contact values too (profile
+   ``angle_shares``) go back to the heap, and the angle is solved again on the BBD factors left
+   (surface energy first), as in 5; the shear is checked once more at the final values
+   (``summary.json`` "joint"). So the shear pins friction and rolling, the angle surface energy.
 """
 import argparse
 import json
@@ -323,7 +325,7 @@ def refine_angle(study, stage, params, knobs, report, target, prof, rounds_max, 
     than the tolerance, move one knob (``calibration.next_root_step``: secant, then guarded false
     position once bracketed) and verify again, up to ``rounds_max`` more rounds. ``knobs``:
     [(name, model slope [deg per natural unit])] strongest first; a knob stuck at its bound hands
-    over to the next. Rounds run as sub-studies ``<stage>0``, ``<stage>1``, ...
+    over to the next, and so does one the seed means contradict. Rounds run as sub-studies ``<stage>0``, ``<stage>1``, ...
 
     Returns (rounds, best): every round's ``params`` (the ``report`` keys), tag, angles, mean,
     ci95, std, error_pct (or ``failed``), and the best round with its ``round`` and ``stage``."""
@@ -355,9 +357,13 @@ def refine_angle(study, stage, params, knobs, report, target, prof, rounds_max, 
             break
         points.append((params[kname], stat["mean"]))
         for _ in range(len(knobs)):
-            new = clip_params({kname: calibration.next_root_step(points, target, slope)})[kname]
-            if new != params[kname]:
-                break
+            step = calibration.next_root_step(points, target, slope)
+            if step is None:
+                log(f"{stage}: {kname} moves the angle against the model; next knob")
+            else:
+                new = clip_params({kname: step})[kname]
+                if new != params[kname]:
+                    break
             k = (k + 1) % len(knobs)
             kname, slope = knobs[k]
             points = [(params[kname], stat["mean"])]

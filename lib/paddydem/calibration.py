@@ -46,8 +46,10 @@ def next_root_step(points, target, slope, guard=0.1):
     * once the points bracket the target (one below, one above), false position between the
       nearest bracket, kept ``guard`` x its width away from either end so that the bracket
       shrinks every round (it converges on a crossing even where the response is jagged);
-    * otherwise a secant through the last two points when its slope has the sign of ``slope``
-      (the fitted model's), else a step along ``slope`` from the last point.
+    * otherwise a step from the last point along the least-squares slope of all the points when
+      that has the sign of ``slope`` (the fitted model's), else along ``slope`` for the first
+      contradiction; when the points say twice that the response goes the other way, None: the
+      knob does not act as the model says, and the caller hands over to another.
 
     Parameters
     ----------
@@ -59,7 +61,7 @@ def next_root_step(points, target, slope, guard=0.1):
 
     Returns
     -------
-    float : the next x (unclipped; the caller applies the factor's bounds)
+    float : the next x (unclipped; the caller applies the factor's bounds), or None (see above)
 
     >>> next_root_step([(1.0, 20.0)], 26.0, 3.0)        # no bracket, model slope: 1 + 6/3
     3.0
@@ -69,6 +71,8 @@ def next_root_step(points, target, slope, guard=0.1):
     1.066666666667
     >>> next_root_step([(1.0, 20.0), (1.1, 29.0)], 20.1, 3.0)   # guarded: 0.1 x width from an end
     1.01
+    >>> next_root_step([(1.0, 24.0), (2.0, 23.0), (3.0, 22.0)], 26.0, 3.0) is None   # contradicted
+    True
     """
     if slope == 0:
         raise ValueError("slope must not be 0")
@@ -85,10 +89,16 @@ def next_root_step(points, target, slope, guard=0.1):
         lo, hi = sorted((xa + guard * w, xb - guard * w))
         return round(min(max(x, lo), hi), 12)
     x0, y0 = points[-1]
-    if len(points) >= 2:
-        x1, y1 = points[-2]
-        if x1 != x0 and (y0 - y1) / (x0 - x1) * slope > 0:
-            slope = (y0 - y1) / (x0 - x1)
+    if len(points) >= 2 and len({x for x, _ in points}) >= 2:
+        n = len(points)
+        mx = sum(x for x, _ in points) / n
+        my = sum(y for _, y in points) / n
+        ls = (sum((x - mx) * (y - my) for x, y in points) /
+              sum((x - mx) ** 2 for x, _ in points))
+        if ls * slope > 0:
+            slope = ls
+        elif len(points) >= 3:
+            return None
     return round(x0 + (target - y0) / slope, 12)
 
 
