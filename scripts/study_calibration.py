@@ -353,13 +353,19 @@ def refine_angle(study, stage, params, knobs, report, target, prof, rounds_max, 
             f"{stat['ci95']:.2f} (95 % CI), error {err:+.2f} %")
         if best is None or abs(err) < abs(best["error_pct"]):
             best = dict(rounds[-1], round=rnd)
+            best_full = dict(params)
         if abs(err) <= prof["angle_tolerance_pct"]:
             break
         points.append((params[kname], stat["mean"]))
         for _ in range(len(knobs)):
             step = calibration.next_root_step(points, target, slope)
             if step is None:
-                log(f"{stage}: {kname} moves the angle against the model; next knob")
+                # the knob does not act as the model says: the next one starts from the best
+                # round so far, not from where this one wandered
+                log(f"{stage}: {kname} moves the angle against the model; next knob from "
+                    f"round {best['round']}")
+                params = dict(best_full)
+                stat = {"mean": best["mean"]}
             else:
                 new = clip_params({kname: step})[kname]
                 if new != params[kname]:
