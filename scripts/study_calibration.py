@@ -324,13 +324,13 @@ def refine_angle(study, stage, params, knobs, report, target, prof, rounds_max, 
     """Verify ``params`` over the profile's seeds; while the seed mean misses the target by more
     than the tolerance, move one knob (``calibration.next_root_step``: secant, then guarded false
     position once bracketed) and verify again, up to ``rounds_max`` more rounds. ``knobs``:
-    [(name, model slope [deg per natural unit])] strongest first; a knob stuck at its bound hands
+    [(name, model slope [deg per natural unit], longest step [natural units])] strongest first; a knob stuck at its bound hands
     over to the next, and so does one the seed means contradict. Rounds run as sub-studies ``<stage>0``, ``<stage>1``, ...
 
     Returns (rounds, best): every round's ``params`` (the ``report`` keys), tag, angles, mean,
     ci95, std, error_pct (or ``failed``), and the best round with its ``round`` and ``stage``."""
     k = 0
-    kname, slope = knobs[k]
+    kname, slope, reach = knobs[k]
     rounds, best = [], None
     points = []          # (value of kname, seed-mean angle) of the rounds on the current knob
     for rnd in range(rounds_max + 1):
@@ -358,7 +358,7 @@ def refine_angle(study, stage, params, knobs, report, target, prof, rounds_max, 
             break
         points.append((params[kname], stat["mean"]))
         for _ in range(len(knobs)):
-            step = calibration.next_root_step(points, target, slope)
+            step = calibration.next_root_step(points, target, slope, max_step=reach)
             if step is None:
                 # the knob does not act as the model says: the next one starts from the best
                 # round so far, not from where this one wandered
@@ -371,7 +371,7 @@ def refine_angle(study, stage, params, knobs, report, target, prof, rounds_max, 
                 if new != params[kname]:
                     break
             k = (k + 1) % len(knobs)
-            kname, slope = knobs[k]
+            kname, slope, reach = knobs[k]
             points = [(params[kname], stat["mean"])]
         else:
             log(f"{stage}: every knob is at a bound; stopping")
@@ -560,8 +560,9 @@ def main(argv=None):
     surface_png(fit, bf, chosen["coded"], out_dir / "response_surface.png", target)
     params = dict(base2, **clip_params(chosen["natural"]))
     # 5. verify (+ refinement along the strongest BBD factor, handing over at a bound)
-    # strongest first by the coded coefficient (scale-free); slopes in deg per natural unit
-    knobs = [(f.name, fit.coefficients[f.symbol] / f.half_range)
+    # strongest first by the coded coefficient (scale-free); slopes in deg per natural unit; no
+    # step longer than the BBD half range (the model's reach)
+    knobs = [(f.name, fit.coefficients[f.symbol] / f.half_range, abs(f.half_range))
              for f in sorted(bf, key=lambda f: -abs(fit.coefficients[f.symbol]))]
     rounds, best = refine_angle(study, "verify", params, knobs, list(chosen["natural"]), target,
                                 prof, prof["refine_rounds"], args.jobs, first_may_fail=False)
@@ -606,7 +607,7 @@ def main(argv=None):
             report = list(dict.fromkeys(list(chosen["natural"]) + list(shared)))
             jrounds, jbest = refine_angle(study, "joint", both, left or knobs[:1], report, target,
                                           prof, prof["refine_rounds"] if left else 0, args.jobs)
-            summary["joint"] = {"pinned_by_shear": shared, "angle_knobs": [k for k, _ in left],
+            summary["joint"] = {"pinned_by_shear": shared, "angle_knobs": [kv[0] for kv in left],
                                 "rounds": jrounds, "best": jbest,
                                 "reached": jbest is not None and
                                 abs(jbest["error_pct"]) <= prof["angle_tolerance_pct"]}

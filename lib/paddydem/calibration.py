@@ -37,7 +37,7 @@ def percent_error(value, target):
     return 100.0 * (value - target) / target
 
 
-def next_root_step(points, target, slope, guard=0.1):
+def next_root_step(points, target, slope, guard=0.1, max_step=None):
     """Next value of one factor in the search for ``response(x) = target``.
 
     The response is a seed mean of DEM runs: monotone on the whole but jagged on the scale of a
@@ -47,9 +47,10 @@ def next_root_step(points, target, slope, guard=0.1):
       nearest bracket, kept ``guard`` x its width away from either end so that the bracket
       shrinks every round (it converges on a crossing even where the response is jagged);
     * otherwise a step from the last point along the least-squares slope of all the points when
-      that has the sign of ``slope`` (the fitted model's), else along ``slope`` for the first
-      contradiction; when the points say twice that the response goes the other way, None: the
-      knob does not act as the model says, and the caller hands over to another.
+      that has the sign of ``slope`` (the fitted model's), at most ``max_step`` long (the model
+      is trusted about as far as its design reaches); when the points say the response goes the
+      other way, None: the knob does not act as the model says, and the caller hands over to
+      another.
 
     Parameters
     ----------
@@ -58,6 +59,7 @@ def next_root_step(points, target, slope, guard=0.1):
     target : the wanted response
     slope : the model's dy/dx at the start [response per natural unit], not 0
     guard : smallest distance to a bracket end, as a fraction of the bracket width [-]
+    max_step : longest step without a bracket [natural units], None = unlimited
 
     Returns
     -------
@@ -71,8 +73,10 @@ def next_root_step(points, target, slope, guard=0.1):
     1.066666666667
     >>> next_root_step([(1.0, 20.0), (1.1, 29.0)], 20.1, 3.0)   # guarded: 0.1 x width from an end
     1.01
-    >>> next_root_step([(1.0, 24.0), (2.0, 23.0), (3.0, 22.0)], 26.0, 3.0) is None   # contradicted
+    >>> next_root_step([(1.0, 24.0), (2.0, 23.0)], 26.0, 3.0) is None   # contradicted
     True
+    >>> next_root_step([(1.0, 20.0)], 26.0, 3.0, max_step=0.5)            # trust region
+    1.5
     """
     if slope == 0:
         raise ValueError("slope must not be 0")
@@ -95,11 +99,13 @@ def next_root_step(points, target, slope, guard=0.1):
         my = sum(y for _, y in points) / n
         ls = (sum((x - mx) * (y - my) for x, y in points) /
               sum((x - mx) ** 2 for x, _ in points))
-        if ls * slope > 0:
-            slope = ls
-        elif len(points) >= 3:
+        if ls * slope <= 0:
             return None
-    return round(x0 + (target - y0) / slope, 12)
+        slope = ls
+    step = (target - y0) / slope
+    if max_step is not None and abs(step) > max_step:
+        step = math.copysign(max_step, step)
+    return round(x0 + step, 12)
 
 
 def load_targets(path=None):

@@ -47,10 +47,18 @@ def test_bracket_shrinks_every_round():
     assert widths[-1] < 0.05
 
 
-def test_secant_with_the_wrong_sign_falls_back_to_the_model_slope():
-    # two noisy points that suggest the angle falls with x: keep the model's sign
-    x = calibration.next_root_step([(1.0, 22.0), (1.2, 21.0)], 26.0, 3.0)
-    assert x == pytest.approx(1.2 + 5.0 / 3.0)
+def test_a_knob_that_goes_against_the_model_is_given_up():
+    # two rounds that say the angle falls with x, where the model says it rises: None (the
+    # caller hands over to the next knob) instead of a step further into the wrong region
+    assert calibration.next_root_step([(1.0, 22.0), (1.2, 21.0)], 26.0, 3.0) is None
+    # the least-squares slope of all the rounds decides, not the last two
+    x = calibration.next_root_step([(1.0, 22.0), (2.0, 25.0), (2.2, 24.8)], 26.0, 3.0)
+    assert x is not None and x > 2.2
+
+
+def test_steps_without_a_bracket_stay_within_max_step():
+    x = calibration.next_root_step([(4.5, 29.0)], 30.0, 0.25, max_step=1.5)
+    assert x == pytest.approx(6.0)
 
 
 def test_zero_slope_is_an_error():
