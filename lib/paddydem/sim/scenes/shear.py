@@ -20,8 +20,8 @@ Results: ``tau_peak_Pa`` (maximum tau), ``tau_steady_Pa`` (mean tau over the las
 displacement), ``tau_strength_Pa`` (the largest running mean of tau over 2 % of L of travel: the
 peak, or the end value when tau still rises, as ASTM D3080 reads strength; the study calibrates on
 it), ``tau_plane_strength_Pa`` (the same for the x-force across the mid-plane between particles,
-without what the box edges put on pinched particles), ``sigma_mean_Pa`` and ``sigma_rel_err`` (servo quality during shear), dilation [m],
-counts, steps, dt, throughput. The Mohr-Coulomb line over several runs is fitted outside YADE
+without what the box edges put on pinched particles), ``sigma_mean_Pa`` and ``sigma_rel_err``
+(servo quality during shear), dilation [m], counts, steps, dt, throughput. The Mohr-Coulomb line over several runs is fitted outside YADE
 (:mod:`paddydem.calibration`).
 """
 import math
