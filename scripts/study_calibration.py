@@ -593,6 +593,8 @@ def main(argv=None):
         summary["shear"] = {"best": sbest, "history": hist,
                             "mohr_coulomb": mc,
                             "reached": max(abs(e) for e in sbest["err_pct"]) <= prof["shear_tolerance_pct"]}
+        tables.atomic_write_text(out_dir / "summary.json",
+                                 json.dumps(summary, indent=1, default=float))
         # joint calibration: a shear knob that is a contact value of the loose soil too (profile
         # "angle_shares": soil-soil friction, rolling) is pinned by the shear, and the angle is
         # solved again on the BBD factors left (surface energy first), over the same seeds; the
