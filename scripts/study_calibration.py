@@ -439,13 +439,22 @@ def stage_shear(study, shear_base, prof, targets, jobs):
     return best, history, sigmas, tvec
 
 
+def heap_png(study, best, seed, png):
+    """Heap with its fitted lines of a round's run on ``seed`` (``best`` from refine_angle)."""
+    run = paths.OUT / f"{study}_{best['stage']}" / "runs" / f"{best['stage']}_{best['tag']}_s{seed}"
+    try:
+        heap.plot_heap(pd.read_csv(run / "heap.csv").to_numpy().tolist(),
+                       json.loads((run / "fit.json").read_text()), png)
+    except OSError as exc:
+        log(f"no heap figure: {exc}")
+
+
 def shear_pngs(study, best, sigmas, tvec, out_dir):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     run_root = paths.OUT / f"{study}_{best['stage']}" / "runs"
     fig, ax = plt.subplots(figsize=(5, 3.5))
-    peaks, steadies = [], []
     for s in sigmas:
         d = run_root / f"{best['tag']}_{int(s / 1e3)}k" / "shear.csv"
         c = pd.read_csv(d)
@@ -510,6 +519,11 @@ def main(argv=None):
                "target_angle_source": "command line" if args.target_angle is not None
                else tg["angle_of_repose_deg"]["source"],
                "target_shear_Pa": {str(k): v for k, v in shear_t.items()}}
+
+    def save_summary():
+        # after every stage, so that a study cut off later keeps what it has
+        tables.atomic_write_text(out_dir / "summary.json",
+                                 json.dumps(summary, indent=1, default=float))
     base = dict(prof["repose"])
     if not prof["calibrate"]:
         # smoke: one tiny run per scene type
@@ -519,7 +533,7 @@ def main(argv=None):
                                                             description="shear1")], args.jobs)
         summary.update(angle_deg=float(df["r.angle_deg"].iloc[0]),
                        tau_peak_Pa=float(ds["r.tau_peak_Pa"].iloc[0]))
-        tables.atomic_write_text(out_dir / "summary.json", json.dumps(summary, indent=1))
+        save_summary()
         log(f"smoke ok: angle {summary['angle_deg']:.2f} deg, tau {summary['tau_peak_Pa']:.0f} Pa")
         return 0
     facs = load_factors()
@@ -569,16 +583,8 @@ def main(argv=None):
     summary["verification"] = {"rounds": rounds, "best": best,
                                "tolerance_pct": prof["angle_tolerance_pct"],
                                "reached": abs(best["error_pct"]) <= prof["angle_tolerance_pct"]}
-    # heap figure of the best verification run (first seed)
-    vb = paths.OUT / f"{study}_{best['stage']}" / "runs" / \
-        f"{best['stage']}_{best['tag']}_s{prof['verify_seeds'][0]}"
-    try:
-        sph = pd.read_csv(vb / "heap.csv").to_numpy().tolist()
-        fitj = json.loads((vb / "fit.json").read_text())
-        heap.plot_heap(sph, fitj, out_dir / "heap.png")
-    except OSError as exc:
-        log(f"no heap figure: {exc}")
-    tables.atomic_write_text(out_dir / "summary.json", json.dumps(summary, indent=1, default=float))
+    heap_png(study, best, prof["verify_seeds"][0], out_dir / "heap.png")
+    save_summary()
     # 6. shear
     if not args.skip_shear:
         cal = best["params"]
@@ -593,8 +599,7 @@ def main(argv=None):
         summary["shear"] = {"best": sbest, "history": hist,
                             "mohr_coulomb": mc,
                             "reached": max(abs(e) for e in sbest["err_pct"]) <= prof["shear_tolerance_pct"]}
-        tables.atomic_write_text(out_dir / "summary.json",
-                                 json.dumps(summary, indent=1, default=float))
+        save_summary()
         # joint calibration: a shear knob that is a contact value of the loose soil too (profile
         # "angle_shares": soil-soil friction, rolling) is pinned by the shear, and the angle is
         # solved again on the BBD factors left (surface energy first), over the same seeds; the
@@ -629,14 +634,8 @@ def main(argv=None):
                     max(abs(e) for e in err) <= prof["shear_tolerance_pct"]))
                 log(f"joint: angle {jbest['mean']:.2f} deg ({jbest['error_pct']:+.2f} %), shear "
                     f"{np.round(taus / 1e3, 2)} kPa, err {np.round(err, 2)} %")
-                jb = paths.OUT / f"{study}_{jbest['stage']}" / "runs" / \
-                    f"{jbest['stage']}_{jbest['tag']}_s{prof['verify_seeds'][0]}"
-                try:
-                    heap.plot_heap(pd.read_csv(jb / "heap.csv").to_numpy().tolist(),
-                                   json.loads((jb / "fit.json").read_text()), out_dir / "heap.png")
-                except OSError as exc:
-                    log(f"no joint heap figure: {exc}")
-    tables.atomic_write_text(out_dir / "summary.json", json.dumps(summary, indent=1, default=float))
+                heap_png(study, jbest, prof["verify_seeds"][0], out_dir / "heap.png")
+    save_summary()
     log(f"summary -> {out_dir / 'summary.json'}")
     return 0
 

@@ -39,11 +39,10 @@ def study(load_script, monkeypatch, tmp_path):
         calls.append((scene, stage, len(rows)))
         out = []
         for r in rows:
-            full = dict(r)
             if scene == "repose":
-                out.append({"description": r["description"], "r.angle_deg": angle_of(full)})
+                out.append({"description": r["description"], "r.angle_deg": angle_of(r)})
             else:
-                tau = tau_of(full)
+                tau = tau_of(r)
                 d = tmp_path / f"{study}_{stage}" / "runs" / r["description"]
                 d.mkdir(parents=True, exist_ok=True)
                 (d / "shear.csv").write_text("u_m,tau_Pa\n0,0\n0.01,%g\n" % tau)
