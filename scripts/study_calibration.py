@@ -395,6 +395,15 @@ def stage_shear(study, shear_base, prof, targets, jobs):
     sigmas = sorted(targets)
     tvec = np.array([targets[s] for s in sigmas])
     (k1, r1), (k2, r2) = list(prof["shear_knobs"].items())
+    # a knob listed in "shear_knobs_log" (the soil modulus factor) enters the model by its log:
+    # the strength rose by about the same step for each tripling of the modulus (docs)
+    logk = set(prof.get("shear_knobs_log", []))
+
+    def fwd(k, v):
+        return math.log(v) if k in logk else v
+
+    def back(k, y):
+        return math.exp(y) if k in logk else y
     pts = [(a, b) for a in r1 for b in r2]
     resp = []
     for i, (a, b) in enumerate(pts):
@@ -402,8 +411,9 @@ def stage_shear(study, shear_base, prof, targets, jobs):
         df = run_rows("shear", study, f"shear_f{i}", shear_rows(shear_base, {k1: a, k2: b}, sigmas,
                                                                 ftag), jobs)
         resp.append(shear_taus(df, sigmas))
-    # linear model tau_j = c0_j + g1_j a + g2_j b from the 2x2 factorial (per stress)
-    P = np.array([[1, a, b, a * b] for a, b in pts])
+    # bilinear model tau_j = c0_j + g1_j a + g2_j b + g12_j a b from the 2x2 factorial (per
+    # stress), in the knobs' model coordinates
+    P = np.array([[1, fwd(k1, a), fwd(k2, b), fwd(k1, a) * fwd(k2, b)] for a, b in pts])
     coef = np.linalg.lstsq(P, np.array(resp), rcond=None)[0]
     history = [{"knobs": {k1: a, k2: b}, "tau_Pa": t.tolist()} for (a, b), t in zip(pts, resp)]
 
@@ -411,13 +421,14 @@ def stage_shear(study, shear_base, prof, targets, jobs):
         a, b = x
         return coef[0] + coef[1] * a + coef[2] * b + coef[3] * a * b
     from scipy.optimize import least_squares
-    x = np.array([np.mean(r1), np.mean(r2)])
     # the knobs stay inside the factorial box: the model is a fit there, not beyond
-    lo, hi = [min(r1), min(r2)], [max(r1), max(r2)]
+    lo = [fwd(k1, min(r1)), fwd(k2, min(r2))]
+    hi = [fwd(k1, max(r1)), fwd(k2, max(r2))]
+    x = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2])
     x = least_squares(lambda x: (model(x) - tvec) / tvec, x, bounds=(lo, hi)).x
     best = None
     for rnd in range(prof["shear_refine_rounds"] + 1):
-        knobs = clip_params({k1: x[0], k2: x[1]}, "shear")
+        knobs = clip_params({k1: back(k1, x[0]), k2: back(k2, x[1])}, "shear")
         vtag = f"v{rnd}_{_tag(dict(shear_base, **knobs))}"
         df = run_rows("shear", study, f"shear_v{rnd}", shear_rows(shear_base, knobs, sigmas, vtag),
                       jobs)
@@ -433,7 +444,7 @@ def stage_shear(study, shear_base, prof, targets, jobs):
         # correct the model by the observed offset at this point, re-solve
         off = taus - model(x)
         x = least_squares(lambda y: (model(y) + off - tvec) / tvec, x, bounds=(lo, hi)).x
-        if clip_params({k1: x[0], k2: x[1]}, "shear") == knobs:
+        if clip_params({k1: back(k1, x[0]), k2: back(k2, x[1])}, "shear") == knobs:
             log("shear: the corrected model gives the same knobs again; stopping")
             break
     return best, history, sigmas, tvec

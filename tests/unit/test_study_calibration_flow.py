@@ -20,13 +20,15 @@ def angle_of(p):
     # friction lowers it slightly (as the PB screening found); a seed adds a small scatter
     jag = 0.3 * math.sin(7.0 * p["seed"])
     return (14.0 + 2.0 * p["surface_energy"] + 25.0 * p["rolling_ss"] + 20.0 * p["rolling_sw"]
-            - 3.0 * p["friction_ss"] + jag)
+            - 3.0 * p["friction_ss"] - 0.5 * math.log(p.get("young_scale", 1.0)) + jag)
 
 
 def tau_of(p):
-    # [Pa] Mohr-Coulomb line: friction and rolling set the slope, surface energy the intercept
-    tan_phi = 0.15 + 0.25 * p["friction_ss"] + 0.6 * p["rolling_ss"]
-    return 15e3 + 6e3 * p.get("surface_energy", 0.0) + p["normal_stress"] * tan_phi
+    # [Pa] Mohr-Coulomb line: the soil modulus (by its log) sets most of the slope, friction
+    # the intercept and some slope; surface energy adds a little (as the scenes measured)
+    tan_phi = 0.1 + 0.2 * math.log(p.get("young_scale", 1.0)) + 0.1 * p["friction_ss"]
+    cohesion = 5e3 + 25e3 * p["friction_ss"] + 1e3 * p.get("surface_energy", 0.0)
+    return cohesion + p["normal_stress"] * tan_phi
 
 
 @pytest.fixture
@@ -60,9 +62,14 @@ def test_angle_and_shear_targets_reached_jointly(study):
     tol = s["verification"]["tolerance_pct"]
     # the first verification and refinement work on the BBD factors
     assert s["verification"]["best"]["stage"].startswith("verify")
-    # the shear pins soil-soil friction and rolling; the angle is solved again on what is left
+    # the shear pins the soil modulus and soil-soil friction; the angle is solved again on what
+    # is left
     joint = s["joint"]
-    assert set(joint["pinned_by_shear"]) <= {"friction_ss", "rolling_ss"}
+    # the made-up strength is linear in log(young_scale) and friction, so the factorial's model in
+    # the log coordinate ("shear_knobs_log") hits the targets in its first round
+    assert s["shear"]["best"]["round"] == 0, s["shear"]["history"]
+    assert max(abs(e) for e in s["shear"]["best"]["err_pct"]) < 0.5
+    assert set(joint["pinned_by_shear"]) <= {"young_scale", "friction_ss"}
     assert joint["pinned_by_shear"]
     assert not set(joint["angle_knobs"]) & set(joint["pinned_by_shear"])
     assert joint["reached"], joint["rounds"]

@@ -58,10 +58,12 @@ PARAMS = [
           "(dampGravity=False); 0 = none (dissipation only by restitution)", "numerical",
           mechanism=True),
     # numerics
-    Param("young_scale", 1.0, "-", 0.001, 1.0, "multiplies the soil's shear (so Young's) modulus: "
-          "a softer soil for a longer time step dt ~ 1/sqrt(G) (1 = seed 001 §2.1, 1.0 MPa); "
-          "the heap angle is insensitive to it while the overlap stays small (docs/calibration.md)",
-          "numerical (stiffness reduction, e.g. Lommen et al. 2014, Particuology 12:107)"),
+    Param("young_scale", 1.0, "-", 0.001, 100.0, "multiplies the soil's shear (so Young's) "
+          "modulus (1 = seed 001 §2.1, 1.0 MPa). Below 1: a softer soil for a longer time step "
+          "dt ~ 1/sqrt(G), a numerical device that moved the angle by a few degrees "
+          "(docs/calibration.md). Above 1: the soil modulus that the direct-shear test pins "
+          "(calibration standard profile, 'shear_knobs'); the heap then uses the same soil",
+          "seed 001 §2.1; direct-shear calibration (docs/calibration.md)"),
     Param("dt_factor", 0.5, "-", 0.05, 0.9, "time step / P-wave time step", "numerical"),
     Param("alpha_kr", 1.0, "-", 0.01, 100.0, "rolling stiffness k_r = alpha_kr E* R^3 [N m/rad]",
           "numerical"),

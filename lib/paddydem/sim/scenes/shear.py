@@ -21,7 +21,10 @@ displacement), ``tau_strength_Pa`` (the largest running mean of tau over 2 % of 
 peak, or the end value when tau still rises, as ASTM D3080 reads strength; the study calibrates on
 it), ``tau_plane_strength_Pa`` (the same for the x-force across the mid-plane between particles,
 without what the box edges put on pinched particles), ``sigma_mean_Pa`` and ``sigma_rel_err``
-(servo quality during shear), dilation [m], counts, steps, dt, throughput. The Mohr-Coulomb line over several runs is fitted outside YADE
+(servo quality during shear), ``overlap_rel_mean`` / ``overlap_rel_max`` (sphere-sphere overlap / smaller radius
+after consolidation), ``sigma_plane_mean_Pa`` and ``sigma_floor_mean_Pa`` (the normal stress
+that reaches the mid-plane and the floor during shear: the platen's minus what the box walls carry by
+friction), dilation [m], counts, steps, dt, throughput. The Mohr-Coulomb line over several runs is fitted outside YADE
 (:mod:`paddydem.calibration`).
 """
 import math
@@ -181,6 +184,7 @@ def run(params, run):
     if coh_ip2 is not None:
         coh_ip2.setCohesionNow = True       # bond the consolidated contacts (next step)
     z_cons = O.bodies[platen].state.pos[2]
+    overlap_mean, overlap_max = overlap_ratio(O)
     # 3. shear
     mover.velocity = p["shear_speed"]
     n_shear = int(math.ceil(umax / p["shear_speed"] / O.dt))
@@ -196,8 +200,12 @@ def run(params, run):
         fx_yw = sum(O.forces.f(i)[0] for i in upper_ids[4:])
         fx_pl = O.forces.f(platen)[0]
         u = O.bodies[lower_ids[0]].state.pos[0] - x0
+        f_plane = plane_forces(O, hh)
+        # the plane's z force on the upper particles is upward (> 0): its magnitude / L^2 is the
+        # normal stress on the shear plane; the floor's reaction / L^2 that at the bottom
         rows.append((u, (fx_xw + fx_yw + fx_pl) / A, state["sigma"], O.bodies[platen].state.pos[2],
-                     fx_xw / A, fx_yw / A, fx_pl / A, plane_shear(O, hh) / A))
+                     fx_xw / A, fx_yw / A, fx_pl / A, f_plane[0] / A, f_plane[1] / A,
+                     -O.forces.f(floor)[2] / A))
         if done % (every * 20) == 0:
             _check_finite(O)
     mover.velocity = 0.0
@@ -206,8 +214,10 @@ def run(params, run):
         # into its x-wall, y-wall and platen parts; tau_plane_Pa = the x-force that particles
         # below the mid-plane put on particles above it / L^2 (the soil's own shear resistance,
         # without the force the box edges put on particles they pinch)
+        # sigma_plane_Pa = the normal load that reaches the mid-plane / L^2 and sigma_floor_Pa the
+        # floor's reaction / L^2: below the platen's sigma by what the box walls carry by friction
         fh.write("u_m,tau_Pa,sigma_Pa,platen_z_m,tau_xwalls_Pa,tau_ywalls_Pa,tau_platen_Pa,"
-                 "tau_plane_Pa\n")
+                 "tau_plane_Pa,sigma_plane_Pa,sigma_floor_Pa\n")
         for row in rows:
             fh.write(",".join("%.6g" % v for v in row) + "\n")
     taus = [row[1] for row in rows]
@@ -216,6 +226,9 @@ def run(params, run):
     plane_strength, _ = smoothed_max(rows, 7, STRENGTH_WINDOW * L)
     sig_shear = [row[2] for row in rows if row[0] >= 0.1 * umax]
     sigma_mean = sum(sig_shear) / len(sig_shear)
+    late = [row for row in rows if row[0] >= 0.1 * umax]
+    sigma_plane_mean = sum(row[8] for row in late) / len(late)
+    sigma_floor_mean = sum(row[9] for row in late) / len(late)
     steps = O.iter
     wall = time.time() - t_wall
     n_part = len(soil_ids)
@@ -226,7 +239,9 @@ def run(params, run):
         "tau_plane_strength_Pa": plane_strength,
         "sigma_target_Pa": target, "sigma_mean_Pa": sigma_mean,
         "sigma_rel_err": (sigma_mean - target) / target,
-        "dilation_m": rows[-1][3] - z_cons, "u_max_m": umax,
+        "sigma_plane_mean_Pa": sigma_plane_mean, "sigma_floor_mean_Pa": sigma_floor_mean,
+        "dilation_m": rows[-1][3] - z_cons,
+        "overlap_rel_mean": overlap_mean, "overlap_rel_max": overlap_max, "u_max_m": umax,
         "n_particles": n_part, "n_stubble": n_stubble,
         "box_to_particle": L / (2 * r * p["size_max"]),
         "presettle_steps": info0["steps"], "consolidation_steps": steps_cons,
@@ -257,13 +272,15 @@ def smoothed_max(rows, col, window):
     return best, u_best
 
 
-def plane_shear(O, z_plane):
-    """x-force [N] on the particles whose centre is above ``z_plane`` [m] from those below it.
+def plane_forces(O, z_plane):
+    """(x, z) force [N] on the particles whose centre is above ``z_plane`` [m] from those below it.
 
-    YADE applies ``-(normalForce + shearForce)`` to ``id1`` and ``+`` to ``id2``.
+    The z part is the normal load that reaches the shear plane: the platen load minus what the
+    upper box walls carry by wall friction (a Janssen arch) and minus the upper half's weight
+    sign aside. YADE applies ``-(normalForce + shearForce)`` to ``id1`` and ``+`` to ``id2``.
     """
     from yade.wrapper import Sphere
-    fx = 0.0
+    fx, fz = 0.0, 0.0
     for i in O.interactions:
         if not i.isReal:
             continue
@@ -273,9 +290,30 @@ def plane_shear(O, z_plane):
         z1, z2 = b1.state.pos[2], b2.state.pos[2]
         if (z1 > z_plane) == (z2 > z_plane):
             continue
-        f = i.phys.normalForce[0] + i.phys.shearForce[0]
-        fx += f if z2 > z_plane else -f
-    return fx
+        f = i.phys.normalForce + i.phys.shearForce
+        sign = 1.0 if z2 > z_plane else -1.0
+        fx += sign * f[0]
+        fz += sign * f[2]
+    return fx, fz
+
+
+def overlap_ratio(O):
+    """Mean and largest overlap / smaller radius [-] over the sphere-sphere contacts.
+
+    Hertz theory holds for overlaps of a few % of the radius; a soft soil under 50-150 kPa goes
+    far beyond that, and its strength then depends on its modulus (docs/calibration.md).
+    """
+    from yade.wrapper import Sphere
+    vals = []
+    for i in O.interactions:
+        if not i.isReal:
+            continue
+        b1, b2 = O.bodies[i.id1], O.bodies[i.id2]
+        if isinstance(b1.shape, Sphere) and isinstance(b2.shape, Sphere):
+            vals.append(i.geom.penetrationDepth / min(b1.shape.radius, b2.shape.radius))
+    if not vals:
+        return 0.0, 0.0
+    return sum(vals) / len(vals), max(vals)
 
 
 def _check_finite(O):
