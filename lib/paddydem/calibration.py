@@ -7,7 +7,8 @@ import math
 
 from paddydem import heap, paths
 
-__all__ = ["mohr_coulomb", "seed_summary", "load_targets", "percent_error", "next_root_step"]
+__all__ = ["mohr_coulomb", "seed_summary", "load_targets", "percent_error", "next_root_step",
+           "log_interpolate_root"]
 
 
 def mohr_coulomb(sigmas, taus):
@@ -106,6 +107,28 @@ def next_root_step(points, target, slope, guard=0.1, max_step=None):
     if max_step is not None and abs(step) > max_step:
         step = math.copysign(max_step, step)
     return round(x0 + step, 12)
+
+
+def log_interpolate_root(xs, ys, target):
+    """x > 0 where the piecewise-linear curve of y over log(x) crosses ``target``; None if no
+    pair of neighbouring points brackets it.
+
+    For a response measured on a geometric grid (bond strengths 60 kPa, 300 kPa, 1 MPa, ...).
+    The first crossing in ascending x is returned.
+
+    >>> round(log_interpolate_root([1e4, 1e5, 1e6], [10.0, 20.0, 30.0], 25.0))
+    316228
+    >>> log_interpolate_root([1e4, 1e5], [10.0, 20.0], 40.0) is None
+    True
+    """
+    pts = sorted(zip(xs, ys))
+    for (x0, y0), (x1, y1) in zip(pts, pts[1:]):
+        if x0 <= 0 or x1 <= 0:
+            raise ValueError("log_interpolate_root: x must be > 0")
+        if (y0 - target) * (y1 - target) <= 0 and y0 != y1:
+            t = (target - y0) / (y1 - y0)
+            return math.exp(math.log(x0) + t * (math.log(x1) - math.log(x0)))
+    return None
 
 
 def load_targets(path=None):

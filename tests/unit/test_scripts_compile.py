@@ -8,7 +8,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 SCRIPTS = sorted((ROOT / "scripts").glob("*.py")) + sorted((ROOT / "bench").glob("*.py"))
-PLAIN = ["audit_paper.py", "study_tillage.py", "study_ck_vs_dt.py", "study_calibration.py"]
+PLAIN = ["audit_paper.py", "study_tillage.py", "study_ck_vs_dt.py", "study_calibration.py",
+         "calibrate_tillage_bonds.py"]
 
 
 @pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: p.name)
