@@ -28,13 +28,15 @@ targets ``data/targets/calibration_targets.json`` unless given on the command li
    (``calibration.next_root_step``), which shrinks the bracket every round even though the seed
    mean is jagged.
 6. Direct shear (soil-stubble mixture) at 50, 100, 150 kPa with the calibrated soil contact:
-   the profile's two shear knobs (standard: soil-soil friction and rolling friction, on the
-   heap's contact law) are fitted to the target strengths (``tau_strength_Pa``) by a 2x2
-   factorial + model-corrected refinements inside the factorial box.
+   the profile's two shear knobs (standard: the soil modulus factor ``young_scale``, by its log
+   (``shear_knobs_log``), and soil-soil friction, on the heap's contact law) are fitted to the
+   target strengths (``tau_strength_Pa``) by a 2x2 factorial (bilinear model) + model-corrected
+   refinements inside the factorial box.
 7. Joint: the knobs the shear pinned that are loose-soil contact values too (profile
    ``angle_shares``) go back to the heap, and the angle is solved again on the BBD factors left
    (surface energy first), as in 5; the shear is checked once more at the final values
-   (``summary.json`` "joint"). So the shear pins friction and rolling, the angle surface energy.
+   (``summary.json`` "joint"). So the shear pins the soil modulus and friction, the angle surface
+   energy and the rolling frictions.
 """
 import argparse
 import json

@@ -15,7 +15,36 @@ torque windows from x = 0.4 m, the front shaft at 130 mm, half the clump time st
 shaft in a 0.6 m bin, no straw (tests, < 60 s);
 'paper' = the seed's full 4 m x 1 m bin with 0.9 m shafts (hours; not run here).
 """
+import json
+
+from paddydem import paths
 from paddydem.parameters import Param
+
+#: data file of the soil bond strengths (value, unit, source per parameter)
+SOIL_BONDS_FILE = paths.DATA / "tillage" / "soil_bonds.json"
+
+
+def load_soil_bonds(path=SOIL_BONDS_FILE):
+    """{name: (value, source)} for bond_normal, bond_shear, pan_bond_factor from ``path``."""
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"{path}: cannot read the soil bond strengths ({exc})") from None
+    out = {}
+    for name, unit, lo, hi in (("bond_normal", "Pa", 0.0, 1e7), ("bond_shear", "Pa", 0.0, 1e7),
+                               ("pan_bond_factor", "-", 1.0, 20.0)):
+        entry = data.get(name)
+        if not isinstance(entry, dict) or "value" not in entry or "source" not in entry:
+            raise ValueError(f"{path}: field {name}: needs 'value', 'unit' and 'source'")
+        v = entry["value"]
+        if not isinstance(v, (int, float)) or not lo <= v <= hi or entry.get("unit") != unit:
+            raise ValueError(f"{path}: field {name}: value {v!r} {entry.get('unit')!r} must be a "
+                             f"number in [{lo}, {hi}] {unit}")
+        out[name] = (float(v), entry["source"])
+    return out
+
+
+SOIL_BONDS = load_soil_bonds()
 
 RPM = 2 * 3.141592653589793 / 60.0
 
@@ -79,13 +108,15 @@ PARAMS = [
           "height are held fixed: the bin's bottom stands for the subsoil the pan continues into "
           "(0 = a free bed on a frictional floor, which the blades can shove as a block)",
           "numerical boundary condition (docs/tillage.md, 'Soil leaves the bin')"),
-    Param("bond_normal", 6.0e4, "Pa", 0.0, 1e7, "soil bond normal strength (bond breaks at "
-          "bond_normal * min(R1,R2)^2)", "assumed: ~15 kPa clay cohesion x d^2/min(R)^2 ~ 4; "
-          "not in seed 001 or data/materials, to be calibrated"),
-    Param("bond_shear", 6.0e4, "Pa", 0.0, 1e7, "soil bond shear strength (x min(R1,R2)^2)",
-          "assumed, as bond_normal"),
-    Param("pan_bond_factor", 2.0, "-", 1.0, 20.0, "pan bond strength / plough bond strength",
-          "assumed (seed §4.2.1: pan cohesion greater than plough layer)"),
+    Param("bond_normal", SOIL_BONDS["bond_normal"][0], "Pa", 0.0, 1e7, "soil bond normal "
+          "strength (bond breaks at bond_normal * min(R1,R2)^2); default from "
+          "data/tillage/soil_bonds.json", SOIL_BONDS["bond_normal"][1]),
+    Param("bond_shear", SOIL_BONDS["bond_shear"][0], "Pa", 0.0, 1e7, "soil bond shear strength "
+          "(x min(R1,R2)^2); default from data/tillage/soil_bonds.json",
+          SOIL_BONDS["bond_shear"][1]),
+    Param("pan_bond_factor", SOIL_BONDS["pan_bond_factor"][0], "-", 1.0, 20.0, "pan bond "
+          "strength / plough bond strength; default from data/tillage/soil_bonds.json",
+          SOIL_BONDS["pan_bond_factor"][1]),
     Param("newton_damping", 0.0, "-", 0.0, 0.9, "Cundall non-viscous damping (gravity undamped; "
           "0 = none: the soil then dissipates by friction and bond breakage only). It is a drag on "
           "every accelerated grain, so it raises the blade torque", "calibrated to the seed's "
