@@ -18,8 +18,9 @@ ROOT = Path(__file__).resolve().parents[2]
 ENV = dict(os.environ, PYTHONPATH=str(ROOT / "lib"), OMP_NUM_THREADS="1")
 
 
-def run_table(scene, rows, tmp_path, study="t", timeout=1500):
-    """Run ``rows`` (list of dicts) of ``scene``; return {description: record}."""
+def run_table(scene, rows, tmp_path, study="t", timeout=1500, allow_fail=False):
+    """Run ``rows`` (list of dicts) of ``scene``; return {description: record} (a failed run fails
+    the test unless ``allow_fail``)."""
     sys.path.insert(0, str(ROOT / "lib"))
     from paddydem import tables, parameters
     columns = ["description"] + sorted({k for r in rows for k in r} - {"description"})
@@ -36,7 +37,7 @@ def run_table(scene, rows, tmp_path, study="t", timeout=1500):
         f = out / study / "runs" / r["description"] / "record.json"
         recs[r["description"]] = json.loads(f.read_text()) if f.exists() else None
     bad = [d for d, rec in recs.items() if rec is None or rec["status"] != "ok"]
-    if bad:
+    if bad and not allow_fail:
         logs = ""
         for d in bad:
             lf = out / study / "logs" / f"{d}.log"

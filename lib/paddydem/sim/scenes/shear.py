@@ -21,11 +21,13 @@ displacement), ``tau_strength_Pa`` (the largest running mean of tau over 2 % of 
 peak, or the end value when tau still rises, as ASTM D3080 reads strength; the study calibrates on
 it), ``tau_plane_strength_Pa`` (the same for the x-force across the mid-plane between particles,
 without what the box edges put on pinched particles), ``sigma_mean_Pa`` and ``sigma_rel_err``
-(servo quality during shear), ``overlap_rel_mean`` / ``overlap_rel_max`` (sphere-sphere overlap / smaller radius
-after consolidation), ``sigma_plane_mean_Pa`` and ``sigma_floor_mean_Pa`` (the normal stress
-that reaches the mid-plane and the floor during shear: the platen's minus what the box walls carry by
-friction), dilation [m], counts, steps, dt, throughput. The Mohr-Coulomb line over several runs is fitted outside YADE
-(:mod:`paddydem.calibration`).
+(servo quality during shear), ``overlap_rel_mean`` / ``overlap_rel_max`` (sphere-sphere overlap /
+smaller radius after consolidation), ``sigma_plane_mean_Pa`` and ``sigma_floor_mean_Pa`` (the
+normal stress that reaches the mid-plane and the floor during shear: the platen's minus what the
+box walls carry by friction), ``upper_height_m`` / ``upper_height_min_m`` (platen height above the
+split plane after consolidation / lowest during shear; a sample whose top is within one largest
+particle diameter of the plane fails with :class:`DegenerateSample`), dilation [m], counts, steps, dt, throughput. The Mohr-Coulomb line
+over several runs is fitted outside YADE (:mod:`paddydem.calibration`).
 """
 import math
 import time
@@ -37,6 +39,13 @@ SOIL, STEEL, STUBBLE = "soil_plough", "steel", "stubble"
 BONDED_DT_FACTOR = 0.2
 #: running-mean window of the strength, as a fraction of the box width [-] (1 mm in a 50 mm box)
 STRENGTH_WINDOW = 0.02
+
+
+class DegenerateSample(RuntimeError):
+    """The consolidated sample's top is within one largest particle diameter of the split plane,
+    so the upper box holds (almost) no soil and the 'shear' would be the platen sliding over the
+    lower half. A soft soil under a high stress does this (seed 001's 1 MPa modulus at 150 kPa in
+    a 25 mm sample: 26 -> 14 mm)."""
 
 
 def material_set(params):
@@ -184,6 +193,12 @@ def run(params, run):
     if coh_ip2 is not None:
         coh_ip2.setCohesionNow = True       # bond the consolidated contacts (next step)
     z_cons = O.bodies[platen].state.pos[2]
+    d_max = 2.0 * r * p["size_max"]
+    if z_cons - hh < d_max:
+        raise DegenerateSample(
+            f"the consolidated sample's top is {1e3 * (z_cons - hh):.1f} mm above the split plane, "
+            f"less than one largest particle diameter ({1e3 * d_max:.1f} mm): raise half_height or "
+            f"the soil modulus (young_scale), or lower normal_stress")
     overlap_mean, overlap_max = overlap_ratio(O)
     # 3. shear
     mover.velocity = p["shear_speed"]
@@ -224,9 +239,8 @@ def run(params, run):
     tail = [row for row in rows if row[0] >= 0.75 * umax]
     strength, u_strength = smoothed_max(rows, 1, STRENGTH_WINDOW * L)
     plane_strength, _ = smoothed_max(rows, 7, STRENGTH_WINDOW * L)
-    sig_shear = [row[2] for row in rows if row[0] >= 0.1 * umax]
-    sigma_mean = sum(sig_shear) / len(sig_shear)
     late = [row for row in rows if row[0] >= 0.1 * umax]
+    sigma_mean = sum(row[2] for row in late) / len(late)
     sigma_plane_mean = sum(row[8] for row in late) / len(late)
     sigma_floor_mean = sum(row[9] for row in late) / len(late)
     steps = O.iter
@@ -240,7 +254,8 @@ def run(params, run):
         "sigma_target_Pa": target, "sigma_mean_Pa": sigma_mean,
         "sigma_rel_err": (sigma_mean - target) / target,
         "sigma_plane_mean_Pa": sigma_plane_mean, "sigma_floor_mean_Pa": sigma_floor_mean,
-        "dilation_m": rows[-1][3] - z_cons,
+        "dilation_m": rows[-1][3] - z_cons, "upper_height_m": z_cons - hh,
+        "upper_height_min_m": min(row[3] for row in rows) - hh,
         "overlap_rel_mean": overlap_mean, "overlap_rel_max": overlap_max, "u_max_m": umax,
         "n_particles": n_part, "n_stubble": n_stubble,
         "box_to_particle": L / (2 * r * p["size_max"]),
@@ -275,9 +290,9 @@ def smoothed_max(rows, col, window):
 def plane_forces(O, z_plane):
     """(x, z) force [N] on the particles whose centre is above ``z_plane`` [m] from those below it.
 
-    The z part is the normal load that reaches the shear plane: the platen load minus what the
-    upper box walls carry by wall friction (a Janssen arch) and minus the upper half's weight
-    sign aside. YADE applies ``-(normalForce + shearForce)`` to ``id1`` and ``+`` to ``id2``.
+    The z part is the normal load that reaches the shear plane: the platen load plus the upper
+    half's weight minus what the upper box walls carry by friction (a Janssen arch). YADE applies
+    ``-(normalForce + shearForce)`` to ``id1`` and ``+`` to ``id2``.
     """
     from yade.wrapper import Sphere
     fx, fz = 0.0, 0.0
