@@ -59,9 +59,10 @@ PARAMS = [
     Param("local_damping", 0.0, "-", 0.0, 0.9, "Cundall non-viscous damping (dampGravity=False); "
           "0 = none", "numerical", mechanism=True),
     Param("young_scale", 1.0, "-", 0.001, 100.0, "multiplies the soil's shear (so Young's) "
-          "modulus (1 = seed 001 §2.1, 1.0 MPa). With the seed's modulus the Hertz overlap is "
-          "10-40 % of the radius at 50-150 kPa and the strength rises with the modulus (x3: 64 -> "
-          "94 kPa at 150 kPa); the calibration's shear stage pins it (docs/calibration.md)",
+          "modulus (1 = seed 001 §2.1, 1.0 MPa). With the seed's modulus the Hertz overlap is 22 % "
+          "of the radius on average at 150 kPa (measured) and the strength rises with the "
+          "modulus (x3: 64 -> 94 kPa at 150 kPa); the calibration's shear stage pins it "
+          "(docs/calibration.md)",
           "seed 001 §2.1; direct-shear calibration"),
     Param("dt_factor", 0.5, "-", 0.05, 0.9, "time step / P-wave time step", "numerical"),
     Param("alpha_kr", 1.0, "-", 0.01, 100.0, "rolling stiffness factor (k_r = alpha_kr E* R^3)",
