@@ -39,23 +39,27 @@ def parse_list(text, what):
     return sorted(vals)
 
 
+def run_name(bond, sigma):
+    """Run description of one bond strength [Pa] at one normal stress [Pa]."""
+    return f"b{int(round(bond / 1e3))}k_{int(round(sigma / 1e3))}k"
+
+
 def rows_for(box, bonds, sigmas):
     rows = []
     for b in bonds:
         for s in sigmas:
             rows.append(dict(box, seed=1, stubble_fraction=0.0, surface_energy=0.0,
                              bond_strength=b, normal_stress=s,
-                             description=f"b{int(round(b / 1e3))}k_{int(round(s / 1e3))}k"))
+                             description=run_name(b, s)))
     return rows
 
 
 def analyse(df, bonds, sigmas, target_c):
     per_bond = []
     for b in bonds:
-        tag = f"b{int(round(b / 1e3))}k_"
         taus = []
         for s in sigmas:
-            sel = df[df["description"] == f"{tag}{int(round(s / 1e3))}k"]
+            sel = df[df["description"] == run_name(b, s)]
             taus.append(float(sel["r.tau_strength_Pa"].iloc[0]) if len(sel) else None)
         entry = {"bond_strength_Pa": b, "tau_strength_Pa": taus}
         if all(t is not None for t in taus):

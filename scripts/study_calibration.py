@@ -406,6 +406,9 @@ def stage_shear(study, shear_base, prof, targets, jobs):
 
     def back(k, y):
         return math.exp(y) if k in logk else y
+
+    def knobs_at(x):
+        return clip_params({k1: back(k1, x[0]), k2: back(k2, x[1])}, "shear")
     pts = [(a, b) for a in r1 for b in r2]
     resp = []
     for i, (a, b) in enumerate(pts):
@@ -430,7 +433,7 @@ def stage_shear(study, shear_base, prof, targets, jobs):
     x = least_squares(lambda x: (model(x) - tvec) / tvec, x, bounds=(lo, hi)).x
     best = None
     for rnd in range(prof["shear_refine_rounds"] + 1):
-        knobs = clip_params({k1: back(k1, x[0]), k2: back(k2, x[1])}, "shear")
+        knobs = knobs_at(x)
         vtag = f"v{rnd}_{_tag(dict(shear_base, **knobs))}"
         df = run_rows("shear", study, f"shear_v{rnd}", shear_rows(shear_base, knobs, sigmas, vtag),
                       jobs)
@@ -446,7 +449,7 @@ def stage_shear(study, shear_base, prof, targets, jobs):
         # correct the model by the observed offset at this point, re-solve
         off = taus - model(x)
         x = least_squares(lambda y: (model(y) + off - tvec) / tvec, x, bounds=(lo, hi)).x
-        if clip_params({k1: back(k1, x[0]), k2: back(k2, x[1])}, "shear") == knobs:
+        if knobs_at(x) == knobs:
             log("shear: the corrected model gives the same knobs again; stopping")
             break
     return best, history, sigmas, tvec
@@ -614,7 +617,7 @@ def main(argv=None):
                             "reached": max(abs(e) for e in sbest["err_pct"]) <= prof["shear_tolerance_pct"]}
         save_summary()
         # joint calibration: a shear knob that is a contact value of the loose soil too (profile
-        # "angle_shares": soil-soil friction, rolling) is pinned by the shear, and the angle is
+        # "angle_shares": the soil modulus, soil-soil friction) is pinned by the shear, and the angle is
         # solved again on the BBD factors left (surface energy first), over the same seeds; the
         # shear is then checked at the final values. Bonds are not shared: they stand for the
         # cohesion of the consolidated sample and form after consolidation; the heap is loose.
