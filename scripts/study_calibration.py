@@ -8,7 +8,8 @@
 Every simulation goes through yade-batch tables and run records (:mod:`paddydem.batch`); finished
 runs are never redone, so an interrupted study resumes where it stopped. Output in
 ``out/<study>/`` (study default ``calib_<profile>_a<target>``): one sub-study per stage
-(``<study>_pb``, ``_sa``, ``_bbd``, ``_verify``, ``_shear*``), ``summary.json``, PNG figures.
+(``<study>_pb``, ``_sa``, ``_bbd``, ``_shear_f``, ``_shear_v<k>``, ``_verify<k>``,
+``_shear_check``), ``summary.json``, PNG figures.
 
 Stages (standard profile; ``data/calibration/profiles.json``, ranges ``data/calibration/ranges.csv``,
 targets ``data/targets/calibration_targets.json`` unless given on the command line)
@@ -18,25 +19,25 @@ targets ``data/targets/calibration_targets.json`` unless given on the command li
    others stay at their centres. Steepest ascent/descent from the centre toward the target angle;
    the step whose angle is nearest the target becomes the Box-Behnken centre, with the step size
    as half range.
-3. Box-Behnken (3 factors, 3 centre points on three seeds for pure error), quadratic fit, ANOVA.
+3. Box-Behnken (3 factors, centre points on the ``bbd_center_seeds`` for pure error: 4 in the
+   standard profile, 16 runs in 8 batches of two, as long as 15), quadratic fit, ANOVA.
 4. Solve the quadratic model for the target angle in the coded cube: the solutions form a
    surface; we pick the one closest to the design centre (smallest coded distance: least
    extrapolation, lowest prediction variance in a BBD) and list others.
-5. Verification over ``verify_seeds``: mean +- 95 % CI and error %. If the error exceeds the
-   tolerance, up to ``refine_rounds`` corrections along the strongest factor (each verified over
-   the same seeds again): secant steps until the target is bracketed, then guarded false position
-   (``calibration.next_root_step``), which shrinks the bracket every round even though the seed
-   mean is jagged.
-6. Direct shear (soil-stubble mixture) at 50, 100, 150 kPa with the calibrated soil contact:
+5. Direct shear (soil-stubble mixture) at 50, 100, 150 kPa at the optimum's soil contact:
    the profile's two shear knobs (standard: the soil modulus factor ``young_scale``, by its log
    (``shear_knobs_log``), and soil-soil friction, on the heap's contact law) are fitted to the
-   target strengths (``tau_strength_Pa``) by a 2x2 factorial (bilinear model) + model-corrected
-   refinements inside the factorial box.
-7. Joint: the knobs the shear pinned that are loose-soil contact values too (profile
-   ``angle_shares``) go back to the heap, and the angle is solved again on the BBD factors left
-   (surface energy first), as in 5; the shear is checked once more at the final values
-   (``summary.json`` "joint"). So the shear pins the soil modulus and friction, the angle surface
-   energy and the rolling frictions.
+   target strengths (``tau_strength_Pa``) by a 2x2 factorial (bilinear model, one batch) +
+   model-corrected refinements inside the factorial box.
+6. Verification of the angle over ``verify_seeds`` at the optimum with the shear knobs that are
+   loose-soil contact values too (profile ``angle_shares``): mean +- 95 % CI and error %. If the
+   error exceeds the tolerance, up to ``refine_rounds`` corrections along the strongest BBD
+   factor the shear did not pin (each verified over the same seeds again): secant steps until
+   the target is bracketed, then guarded false position (``calibration.next_root_step``), which
+   shrinks the bracket every round even though the seed mean is jagged.
+7. The shear once more at the final values (``summary.json`` "shear_check"). So the shear pins
+   the soil modulus and friction, the angle surface energy and the rolling frictions.
+   ``--skip-shear``: stage 6 alone, at the optimum.
 """
 import argparse
 import json
@@ -53,6 +54,8 @@ import pandas as pd           # noqa: E402
 from paddydem import batch, calibration, designs, heap, paths, rsm, tables, parameters  # noqa: E402
 
 CAL = paths.DATA / "calibration"
+# the loose-soil contact values the shear sample takes from the heap's calibration
+SHEAR_FROM_HEAP = ("friction_ss", "rolling_ss", "restitution_ss", "surface_energy")
 
 
 def log(msg):
@@ -410,12 +413,20 @@ def stage_shear(study, shear_base, prof, targets, jobs):
     def knobs_at(x):
         return clip_params({k1: back(k1, x[0]), k2: back(k2, x[1])}, "shear")
     pts = [(a, b) for a in r1 for b in r2]
-    resp = []
+    # the four corners in one sub-study: one batch keeps both cores busy (four batches of three
+    # runs left a core idle in each)
+    rows, tags = [], []
     for i, (a, b) in enumerate(pts):
         ftag = f"f{i}_{_tag(dict(shear_base, **{k1: a, k2: b}))}"
-        df = run_rows("shear", study, f"shear_f{i}", shear_rows(shear_base, {k1: a, k2: b}, sigmas,
-                                                                ftag), jobs)
-        resp.append(shear_taus(df, sigmas))
+        tags.append(ftag)
+        rows += shear_rows(shear_base, {k1: a, k2: b}, sigmas, ftag)
+    df = run_rows("shear", study, "shear_f", rows, jobs)
+    resp = []
+    for ftag in tags:
+        sub = df[df["description"].str.startswith(ftag + "_")]
+        if len(sub) != len(sigmas):
+            raise AllRunsFailed(f"{study}_shear_f: a factorial corner ({ftag}) lost a run")
+        resp.append(shear_taus(sub, sigmas))
     # bilinear model tau_j = c0_j + g1_j a + g2_j b + g12_j a b from the 2x2 factorial (per
     # stress), in the knobs' model coordinates
     P = np.array([[1, fwd(k1, a), fwd(k2, b), fwd(k1, a) * fwd(k2, b)] for a, b in pts])
@@ -589,68 +600,58 @@ def main(argv=None):
     chosen = sols[0]
     surface_png(fit, bf, chosen["coded"], out_dir / "response_surface.png", target)
     params = dict(base2, **clip_params(chosen["natural"]))
-    # 5. verify (+ refinement along the strongest BBD factor, handing over at a bound)
     # strongest first by the coded coefficient (scale-free); slopes in deg per natural unit; no
     # step longer than the BBD half range (the model's reach)
     knobs = [(f.name, fit.coefficients[f.symbol] / f.half_range, abs(f.half_range))
              for f in sorted(bf, key=lambda f: -abs(fit.coefficients[f.symbol]))]
-    rounds, best = refine_angle(study, "verify", params, knobs, list(chosen["natural"]), target,
-                                prof, prof["refine_rounds"], args.jobs, first_may_fail=False)
-    summary["verification"] = {"rounds": rounds, "best": best,
+    report = list(chosen["natural"])
+    pinned = {}
+    if not args.skip_shear:
+        # 5. shear at the BBD optimum. It runs before the angle is verified because its knobs
+        # that are loose-soil contact values too (profile "angle_shares": the soil modulus,
+        # soil-soil friction) change the heap: verifying the angle first and again after the
+        # shear doubled the noise-limited refinement (the study of 2026-12-17 took 58 min, 30 of
+        # them for two refinements)
+        shear_base = dict(prof["shear"], seed=1, **{k: params[k] for k in SHEAR_FROM_HEAP})
+        sbest, hist, sigmas, tvec = stage_shear(study, clip_params(shear_base, "shear"), prof,
+                                                shear_t, args.jobs)
+        summary["shear"] = {"best": sbest, "history": hist,
+                            "reached": max(abs(e) for e in sbest["err_pct"]) <= prof["shear_tolerance_pct"]}
+        save_summary()
+        pinned = {k: v for k, v in sbest["knobs"].items() if k in prof["angle_shares"]}
+    # 6. verification over the seeds at the optimum (with the shear's pinned values), refined
+    # along the strongest BBD factor not pinned by the shear, handing over at a bound
+    left = [kv for kv in knobs if kv[0] not in pinned]
+    rounds, best = refine_angle(study, "verify", dict(params, **pinned), left or knobs[:1],
+                                list(dict.fromkeys(report + list(pinned))), target, prof,
+                                prof["refine_rounds"] if left else 0, args.jobs,
+                                first_may_fail=False)
+    summary["verification"] = {"pinned_by_shear": pinned, "angle_knobs": [kv[0] for kv in left],
+                               "rounds": rounds, "best": best,
                                "tolerance_pct": prof["angle_tolerance_pct"],
                                "reached": abs(best["error_pct"]) <= prof["angle_tolerance_pct"]}
     heap_png(study, best, prof["verify_seeds"][0], out_dir / "heap.png")
     save_summary()
-    # 6. shear
     if not args.skip_shear:
-        cal = best["params"]
-        shear_base = dict(prof["shear"], seed=1,
-                          friction_ss=cal.get("friction_ss", base2.get("friction_ss", 0.3)),
-                          rolling_ss=cal.get("rolling_ss", base2.get("rolling_ss", 0.1)),
-                          restitution_ss=cal.get("restitution_ss", base2.get("restitution_ss", 0.4)),
-                          surface_energy=cal.get("surface_energy", base2.get("surface_energy", 0.0)))
-        sbest, hist, sigmas, tvec = stage_shear(study, clip_params(shear_base, "shear"), prof,
-                                                shear_t, args.jobs)
-        mc = shear_pngs(study, sbest, sigmas, tvec, out_dir)
-        summary["shear"] = {"best": sbest, "history": hist,
-                            "mohr_coulomb": mc,
-                            "reached": max(abs(e) for e in sbest["err_pct"]) <= prof["shear_tolerance_pct"]}
-        save_summary()
-        # joint calibration: a shear knob that is a contact value of the loose soil too (profile
-        # "angle_shares": the soil modulus, soil-soil friction) is pinned by the shear, and the angle is
-        # solved again on the BBD factors left (surface energy first), over the same seeds; the
-        # shear is then checked at the final values. Bonds are not shared: they stand for the
-        # cohesion of the consolidated sample and form after consolidation; the heap is loose.
-        shared = {k: v for k, v in sbest["knobs"].items() if k in prof["angle_shares"]
-                  and v != cal.get(k, base2.get(k))}
-        if shared:
-            both = dict(base2, **cal)
-            both.update(shared)
-            left = [kv for kv in knobs if kv[0] not in shared]
-            report = list(dict.fromkeys(list(chosen["natural"]) + list(shared)))
-            jrounds, jbest = refine_angle(study, "joint", both, left or knobs[:1], report, target,
-                                          prof, prof["refine_rounds"] if left else 0, args.jobs)
-            summary["joint"] = {"pinned_by_shear": shared, "angle_knobs": [kv[0] for kv in left],
-                                "rounds": jrounds, "best": jbest,
-                                "reached": jbest is not None and
-                                abs(jbest["error_pct"]) <= prof["angle_tolerance_pct"]}
-            if jbest is not None:
-                fin = dict(shear_base, **sbest["knobs"])
-                fin.update({k: v for k, v in jbest["params"].items() if k in prof["angle_shares"]})
-                fin = clip_params(fin, "shear")
-                ftag = f"j_{_tag(fin)}"
-                df = run_rows("shear", study, "shear_joint", shear_rows(fin, {}, sigmas, ftag),
-                              args.jobs)
-                taus = shear_taus(df, sigmas)
-                err = 100 * (taus - tvec) / tvec
-                jshear = {"knobs": sbest["knobs"], "tau_Pa": taus.tolist(), "err_pct": err.tolist(),
-                          "stage": "shear_joint", "tag": ftag}
-                mc = shear_pngs(study, jshear, sigmas, tvec, out_dir)
-                summary["joint"]["shear"] = dict(jshear, mohr_coulomb=mc, reached=bool(
-                    max(abs(e) for e in err) <= prof["shear_tolerance_pct"]))
-                log(f"joint: angle {jbest['mean']:.2f} deg ({jbest['error_pct']:+.2f} %), shear "
-                    f"{np.round(taus / 1e3, 2)} kPa, err {np.round(err, 2)} %")
-                heap_png(study, jbest, prof["verify_seeds"][0], out_dir / "heap.png")
+        # 7. the shear once more at the final values: the refinement moved the angle's knobs
+        # (surface energy adds cohesion to the shear too)
+        fin = dict(shear_base, **sbest["knobs"])
+        fin.update({k: v for k, v in best["params"].items() if k in SHEAR_FROM_HEAP})
+        fin = clip_params(fin, "shear")
+        ftag = f"c_{_tag(fin)}"
+        df = run_rows("shear", study, "shear_check", shear_rows(fin, {}, sigmas, ftag), args.jobs)
+        taus = shear_taus(df, sigmas)
+        err = 100 * (taus - tvec) / tvec
+        check = {"knobs": sbest["knobs"], "params": {k: fin[k] for k in SHEAR_FROM_HEAP},
+                 "tau_Pa": taus.tolist(), "err_pct": err.tolist(), "stage": "shear_check",
+                 "tag": ftag}
+        mc = shear_pngs(study, check, sigmas, tvec, out_dir)
+        summary["shear_check"] = dict(check, mohr_coulomb=mc, reached=bool(
+            max(abs(e) for e in err) <= prof["shear_tolerance_pct"]))
+        summary["reached"] = bool(summary["verification"]["reached"] and
+                                  summary["shear_check"]["reached"])
+        log(f"final: angle {best['mean']:.2f} deg ({best['error_pct']:+.2f} %), shear "
+            f"{np.round(taus / 1e3, 2)} kPa, err {np.round(err, 2)} %")
     save_summary()
     log(f"summary -> {out_dir / 'summary.json'}")
     return 0

@@ -2,7 +2,8 @@
 ``run_rows`` replaced by closed-form responses.
 
 This tests the study's bookkeeping and search (PB -> steepest ascent -> BBD -> solve -> angle
-refinement -> shear knobs -> joint re-solve of the angle -> final shear check), not physics: the
+shear knobs at the optimum -> angle verification and refinement at the shear's values -> final
+shear check), not physics: the
 responses below are made-up smooth functions, chosen so that a correct driver can reach both
 targets. The physics of the heap and the shear box is tested with real scenes in tests/scenes.
 """
@@ -60,26 +61,34 @@ def test_angle_and_shear_targets_reached_jointly(study):
     assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "flow"]) == 0
     s = json.loads((out / "flow" / "summary.json").read_text())
     tol = s["verification"]["tolerance_pct"]
-    # the first verification and refinement work on the BBD factors
-    assert s["verification"]["best"]["stage"].startswith("verify")
-    # the shear pins the soil modulus and soil-soil friction; the angle is solved again on what
-    # is left
-    joint = s["joint"]
     # the made-up strength is linear in log(young_scale) and friction, so the factorial's model in
     # the log coordinate ("shear_knobs_log") hits the targets in its first round
     assert s["shear"]["best"]["round"] == 0, s["shear"]["history"]
     assert max(abs(e) for e in s["shear"]["best"]["err_pct"]) < 0.5
-    assert set(joint["pinned_by_shear"]) <= {"young_scale", "friction_ss"}
-    assert joint["pinned_by_shear"]
-    assert not set(joint["angle_knobs"]) & set(joint["pinned_by_shear"])
-    assert joint["reached"], joint["rounds"]
-    assert abs(joint["best"]["error_pct"]) <= tol
-    # the final shear check uses the joint values: every stress within a few % of its target
-    assert max(abs(e) for e in joint["shear"]["err_pct"]) < 3.0, joint["shear"]
+    # the shear pins the soil modulus and soil-soil friction before the angle is verified; the
+    # angle is refined on what is left, at the pinned values
+    ver = s["verification"]
+    assert set(ver["pinned_by_shear"]) <= {"young_scale", "friction_ss"}
+    assert ver["pinned_by_shear"]
+    assert not set(ver["angle_knobs"]) & set(ver["pinned_by_shear"])
+    for k, v in ver["pinned_by_shear"].items():
+        assert ver["best"]["params"][k] == v
+    assert ver["reached"], ver["rounds"]
+    assert abs(ver["best"]["error_pct"]) <= tol
+    # the final shear check uses the verified values: every stress within a few % of its target
+    chk = s["shear_check"]
+    assert max(abs(e) for e in chk["err_pct"]) < 3.0, chk
+    assert chk["params"]["surface_energy"] == ver["best"]["params"]["surface_energy"]
+    assert s["reached"]
     for name in ("pb_pareto.png", "response_surface.png", "shear_curves.png", "mohr_coulomb.png"):
         assert (out / "flow" / name).stat().st_size > 0
+    # order of the stages: the shear factorial (one batch of 4 corners x 3 stresses) before the
+    # first angle verification, the check last; no second refinement
     stages = [c[1] for c in calls]
-    assert "shear_joint" in stages and any(st.startswith("joint") for st in stages)
+    assert ("shear_f", 12) in [(c[1], c[2]) for c in calls]
+    assert stages.index("shear_f") < stages.index("verify0")
+    assert stages[-1] == "shear_check"
+    assert not any(st.startswith("joint") for st in stages)
 
 
 def test_a_different_target_moves_the_solution(study):
