@@ -1,13 +1,17 @@
 """Throughput of the calibration scenes: particle-steps per second and wall time.
 
     PYTHONPATH=lib python3 bench/bench_calibration.py [--repeat 1] [--quick]
+        [--profile standard [--young-scale 3.93]]
 
 Runs the 'repose' scene (defaults: 20 mm soil, lifted cylinder, ~270 spheres) and the 'shear'
 scene (defaults: 5 mm scaled soil, 60 mm box, 100 kPa; --quick: 50 mm box, shorter shear) one at a
 time at one thread through ``scripts/yade-quiet -x scripts/sim_<scene>.py`` (the job path of a
 study), into a temporary run root, and prints one line per run: particles, steps, wall time [s],
-particle-steps/s (scene time only, from the run record) and the physical result. Never run it
-beside another YADE process if the numbers are to mean anything.
+particle-steps/s (scene time only, from the run record) and the physical result. ``--profile``
+takes the heap and shear box of a calibration profile (``data/calibration/profiles.json``) instead,
+``--young-scale`` the soil modulus factor of both (the standard study pins ~x4 with the shear; the
+time step shrinks as 1/sqrt of it). Never run it beside another YADE process if the numbers are to
+mean anything.
 """
 import argparse
 import json
@@ -52,10 +56,21 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=1)
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--profile", default=None, help="smoke | standard | paper: the scenes of that "
+                    "calibration profile")
+    ap.add_argument("--young-scale", type=float, default=None, help="soil modulus factor [-]")
     args = ap.parse_args(argv)
+    cases = {k: dict(v) for k, v in CASES.items()}
+    if args.profile:
+        prof = json.loads((ROOT / "data" / "calibration" / "profiles.json").read_text())[args.profile]
+        for scene in cases:
+            cases[scene].update(prof[scene])
+    if args.young_scale is not None:
+        for scene in cases:
+            cases[scene]["young_scale"] = args.young_scale
     with tempfile.TemporaryDirectory() as tmp:
         print("scene   run  particles   steps   scene_wall_s  process_wall_s  particle_steps/s  result")
-        for scene, vals in CASES.items():
+        for scene, vals in cases.items():
             vals = dict(vals, **(QUICK.get(scene, {}) if args.quick else {}))
             parameters.validate_values(scene, vals)
             for k in range(args.repeat):

@@ -385,15 +385,47 @@ def refine_angle(study, stage, params, knobs, report, target, prof, rounds_max, 
     return rounds, best
 
 
+def pool_rounds(rounds, best, target):
+    """The refinement's rounds pooled on one line (``calibration.pooled_line``): every heap of the
+    rounds that differ from the best round in one knob only, the knob value where the line meets
+    the target, and the line's mean angle at the best round with its 95 % CI (tighter than the
+    round's own: it rests on all those heaps). None with fewer than two such rounds."""
+    ok = [r for r in rounds if "angles" in r]
+    moved = {k for r in ok for k in r["params"] if r["params"][k] != best["params"][k]}
+    if len(ok) < 2 or not moved:
+        return None
+    # the knob of the best round's line: the one that moved most often
+    knob = max(moved, key=lambda k: sum(r["params"][k] != best["params"][k] for r in ok))
+    same = [r for r in ok if all(r["params"][k] == best["params"][k]
+                                 for k in r["params"] if k != knob)]
+    xs = [r["params"][knob] for r in same for _ in r["angles"]]
+    ys = [a for r in same for a in r["angles"]]
+    if len(same) < 2 or len(set(xs)) < 2:
+        return None
+    fit = calibration.pooled_line(xs, ys, target)
+    m, half = fit["mean_at"](best["params"][knob])
+    return {"knob": knob, "rounds": [r["stage"] for r in same], "n_runs": fit["n"],
+            "slope": fit["slope"], "intercept": fit["intercept"], "residual_sd": fit["residual_sd"],
+            "x_target": fit["x_target"], "x_target_se": fit["x_target_se"],
+            "mean_at_best": m, "ci95_at_best": half,
+            "error_pct_at_best": calibration.percent_error(m, target)}
+
+
 # ------------------------------------------------------------------ stage 6: direct shear
-def shear_rows(shear_base, knobs, sigmas, tag):
-    return [dict(shear_base, **knobs, normal_stress=float(s), description=f"{tag}_{int(s / 1e3)}k")
-            for s in sigmas]
+def shear_rows(shear_base, knobs, sigmas, tag, seeds=None):
+    """Rows of one shear point at every stress; with ``seeds``, one row per seed and stress
+    (descriptions ``<tag>_s<seed>_<kPa>k``), else on the base's seed (``<tag>_<kPa>k``)."""
+    if not seeds:
+        return [dict(shear_base, **knobs, normal_stress=float(s),
+                     description=f"{tag}_{int(s / 1e3)}k") for s in sigmas]
+    return [dict(shear_base, **knobs, seed=int(seed), normal_stress=float(s),
+                 description=f"{tag}_s{seed}_{int(s / 1e3)}k") for seed in seeds for s in sigmas]
 
 
 def shear_taus(df, sigmas):
-    return np.array([df.loc[df["description"].str.endswith(f"_{int(s / 1e3)}k"), "r.tau_strength_Pa"].iloc[0]
-                     for s in sigmas])
+    """Strength [Pa] per stress: the seed mean where a point ran on several seeds."""
+    return np.array([df.loc[df["description"].str.endswith(f"_{int(s / 1e3)}k"),
+                            "r.tau_strength_Pa"].mean() for s in sigmas])
 
 
 def stage_shear(study, shear_base, prof, targets, jobs):
@@ -483,7 +515,10 @@ def shear_pngs(study, best, sigmas, tvec, out_dir):
     run_root = paths.OUT / f"{study}_{best['stage']}" / "runs"
     fig, ax = plt.subplots(figsize=(5, 3.5))
     for s in sigmas:
-        d = run_root / f"{best['tag']}_{int(s / 1e3)}k" / "shear.csv"
+        # the first seed's curve where the point ran on several
+        k = int(s / 1e3)
+        d = sorted([*run_root.glob(f"{best['tag']}_{k}k"),
+                    *run_root.glob(f"{best['tag']}_s*_{k}k")])[0] / "shear.csv"
         c = pd.read_csv(d)
         ax.plot(c["u_m"] * 1e3, c["tau_Pa"] / 1e3, label=f"{s / 1e3:.0f} kPa")
     ax.set_xlabel("shear displacement [mm]")
@@ -600,6 +635,7 @@ def main(argv=None):
     chosen = sols[0]
     surface_png(fit, bf, chosen["coded"], out_dir / "response_surface.png", target)
     params = dict(base2, **clip_params(chosen["natural"]))
+    save_summary()
     # strongest first by the coded coefficient (scale-free); slopes in deg per natural unit; no
     # step longer than the BBD half range (the model's reach)
     knobs = [(f.name, fit.coefficients[f.symbol] / f.half_range, abs(f.half_range))
@@ -630,6 +666,13 @@ def main(argv=None):
                                "rounds": rounds, "best": best,
                                "tolerance_pct": prof["angle_tolerance_pct"],
                                "reached": abs(best["error_pct"]) <= prof["angle_tolerance_pct"]}
+    pooled = pool_rounds(rounds, best, target)
+    if pooled and pooled["x_target"] is not None:
+        summary["verification"]["pooled"] = pooled
+        log(f"pooled rounds ({pooled['n_runs']} heaps): {pooled['knob']} {pooled['x_target']:.4g} +- "
+            f"{pooled['x_target_se']:.2g} (se) meets the target; at the best round the line gives "
+            f"{pooled['mean_at_best']:.2f} +- {pooled['ci95_at_best']:.2f} deg "
+            f"({pooled['error_pct_at_best']:+.2f} %)")
     heap_png(study, best, prof["verify_seeds"][0], out_dir / "heap.png")
     save_summary()
     if not args.skip_shear:
@@ -639,8 +682,13 @@ def main(argv=None):
         fin.update({k: v for k, v in best["params"].items() if k in SHEAR_FROM_HEAP})
         fin = clip_params(fin, "shear")
         ftag = f"c_{_tag(fin)}"
-        df = run_rows("shear", study, "shear_check", shear_rows(fin, {}, sigmas, ftag), args.jobs)
+        check_seeds = prof.get("shear_check_seeds")
+        df = run_rows("shear", study, "shear_check", shear_rows(fin, {}, sigmas, ftag, check_seeds),
+                      args.jobs)
         taus = shear_taus(df, sigmas)
+        if check_seeds and len(df) != len(check_seeds) * len(sigmas):
+            raise AllRunsFailed(f"{study}_shear_check: {len(df)} of "
+                                f"{len(check_seeds) * len(sigmas)} runs finished")
         err = 100 * (taus - tvec) / tvec
         check = {"knobs": sbest["knobs"], "params": {k: fin[k] for k in SHEAR_FROM_HEAP},
                  "tau_Pa": taus.tolist(), "err_pct": err.tolist(), "stage": "shear_check",

@@ -8,7 +8,7 @@ import math
 from paddydem import heap, paths
 
 __all__ = ["mohr_coulomb", "seed_summary", "load_targets", "percent_error", "next_root_step",
-           "log_interpolate_root"]
+           "log_interpolate_root", "pooled_line"]
 
 
 def mohr_coulomb(sigmas, taus):
@@ -107,6 +107,58 @@ def next_root_step(points, target, slope, guard=0.1, max_step=None):
     if max_step is not None and abs(step) > max_step:
         step = math.copysign(max_step, step)
     return round(x0 + step, 12)
+
+
+def pooled_line(xs, ys, target):
+    """Straight line through every run of a refinement, and where it meets the target.
+
+    One refinement round is a seed mean of a few runs, so its 95 % CI is wide (+-2 deg for four
+    807-sphere heaps); the rounds together hold many runs near the solution. This pools them:
+    least squares ``y = a + b x`` over the single runs (not the round means), the knob value
+    where the line meets the target, and the line's mean response at every round's x with its
+    95 % CI (Student t, n - 2 degrees of freedom). It assumes the response is straight over the
+    rounds' span (they lie inside one BBD half range).
+
+    Parameters
+    ----------
+    xs : knob value of every run [natural units] (>= 3 runs on >= 2 distinct values)
+    ys : response of every run (e.g. heap angle [deg])
+    target : the wanted response
+
+    Returns
+    -------
+    dict: ``intercept``, ``slope`` [response per unit], ``n`` runs, ``residual_sd``,
+    ``x_target`` (None where the slope is 0), ``x_target_se`` (delta method; how far the
+    root is known), ``mean_at(x)`` -> (line value, 95 % CI half width) as a function
+
+    >>> xs = [1, 1, 2, 2, 3, 3]
+    >>> ys = [10.5, 9.5, 12.5, 11.5, 14.5, 13.5]     # y = 8 + 2 x +- 0.5
+    >>> fit = pooled_line(xs, ys, 13.0)
+    >>> round(fit["slope"], 6), round(fit["intercept"], 6), round(fit["x_target"], 6)
+    (2.0, 8.0, 2.5)
+    >>> m, half = fit["mean_at"](2.0)
+    >>> round(m, 6), round(half, 3)     # t(4) 2.776 x sd sqrt(1.5 / 4) / sqrt(6), at the mean x
+    (12.0, 0.694)
+    """
+    n = len(xs)
+    if n != len(ys) or n < 3 or len(set(xs)) < 2:
+        raise ValueError("pooled_line needs >= 3 runs on >= 2 distinct knob values")
+    a, b, _ = heap.linear_fit(list(xs), list(ys))
+    mx = sum(xs) / n
+    sxx = sum((x - mx) ** 2 for x in xs)
+    sd = math.sqrt(sum((y - a - b * x) ** 2 for x, y in zip(xs, ys)) / (n - 2))
+    t = heap.t975(n - 2)
+
+    def mean_at(x):
+        return a + b * x, t * sd * math.sqrt(1.0 / n + (x - mx) ** 2 / sxx)
+    if b == 0:
+        x_t = se = None
+    else:
+        x_t = (target - a) / b
+        # delta method: var(x_t) = var(line at x_t) / b^2 + (x_t - mx)^2 var(b) / b^2
+        se = sd / abs(b) * math.sqrt(1.0 / n + (x_t - mx) ** 2 / sxx)
+    return {"intercept": a, "slope": b, "n": n, "residual_sd": sd, "x_target": x_t,
+            "x_target_se": se, "mean_at": mean_at}
 
 
 def log_interpolate_root(xs, ys, target):

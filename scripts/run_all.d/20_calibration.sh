@@ -1,9 +1,7 @@
 #!/bin/bash
 # Calibration study of seed 000 (scripts/study_calibration.py): PB -> steepest ascent -> BBD ->
-# optimum -> verification -> direct shear. Profiles smoke and standard (paper: not defined yet).
+# optimum -> direct shear -> verification of the angle at the shear's modulus -> shear check.
+# Profiles smoke (one run per scene), standard (2 cores) and paper (5,400-sphere heaps, a cluster).
 set -euo pipefail
 profile="$1"; jobs="$2"
-if [ "$profile" = "paper" ]; then
-  echo "   calibration has no paper profile yet (standard is the full study); skipped"; exit 0
-fi
 /usr/bin/python3 scripts/study_calibration.py --profile "$profile" -j "$jobs" --study "calib_$profile"

@@ -99,3 +99,44 @@ def test_a_different_target_moves_the_solution(study):
     b = json.loads((out / "t30" / "summary.json").read_text())["verification"]
     assert a["reached"] and b["reached"]
     assert a["best"]["mean"] < b["best"]["mean"]
+
+
+def test_shear_rows_and_seed_means(load_script):
+    # one point on several seeds: a row per seed and stress, and the strength is the seed mean
+    # per stress (the 150 kPa rows must not be read as 50 kPa ones)
+    mod = load_script("study_calibration")
+    rows = mod.shear_rows({"seed": 1, "young_scale": 4.0}, {"friction_ss": 0.7}, [50e3, 150e3],
+                          "c_x", seeds=[2, 3])
+    assert [r["description"] for r in rows] == ["c_x_s2_50k", "c_x_s2_150k", "c_x_s3_50k",
+                                                "c_x_s3_150k"]
+    assert [r["seed"] for r in rows] == [2, 2, 3, 3]
+    assert all(r["friction_ss"] == 0.7 for r in rows)
+    df = pd.DataFrame({"description": [r["description"] for r in rows],
+                       "r.tau_strength_Pa": [50.0, 150.0, 60.0, 170.0]})
+    assert mod.shear_taus(df, [50e3, 150e3]).tolist() == [55.0, 160.0]
+    # without seeds: the base's seed, the old names
+    plain = mod.shear_rows({"seed": 1}, {}, [50e3], "v0_y")
+    assert plain[0]["description"] == "v0_y_50k" and plain[0]["seed"] == 1
+
+
+def test_pool_rounds_puts_every_heap_on_one_line(load_script):
+    # three rounds on surface energy (angle = 20 + 2 x, seeds +-1 deg), one on another knob that
+    # must not enter the line
+    mod = load_script("study_calibration")
+    rounds = [{"stage": f"verify{i}", "params": {"surface_energy": x, "rolling_ss": 0.2},
+               "angles": [20 + 2 * x + d for d in (-1, 1, -1, 1)]}
+              for i, x in enumerate([2.0, 3.0, 2.5])]
+    rounds.append({"stage": "verify3", "params": {"surface_energy": 2.5, "rolling_ss": 0.3},
+                   "angles": [40.0, 41.0]})
+    rounds.append({"stage": "verify4", "params": {"surface_energy": 2.8, "rolling_ss": 0.2},
+                   "failed": "every column stood"})
+    best = dict(rounds[2], mean=25.0, error_pct=0.0)
+    p = mod.pool_rounds(rounds, best, 26.0)
+    assert p["knob"] == "surface_energy"
+    assert p["rounds"] == ["verify0", "verify1", "verify2"] and p["n_runs"] == 12
+    assert abs(p["slope"] - 2.0) < 1e-9 and abs(p["x_target"] - 3.0) < 1e-9
+    assert abs(p["mean_at_best"] - 25.0) < 1e-9
+    # 12 heaps: the line's CI at the best round is far tighter than one round's (+-1.8 deg)
+    assert 0 < p["ci95_at_best"] < 0.8
+    # one round only: nothing to pool
+    assert mod.pool_rounds(rounds[:1], dict(rounds[0], mean=24.0), 26.0) is None
