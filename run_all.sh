@@ -1,8 +1,8 @@
 #!/bin/bash
 # The main job of PaddyDEM: reproduces the paper audit and runs the studies of the chosen profile.
 #   ./run_all.sh                     # profile smoke (minutes; what CI-sized machines can afford)
-#   ./run_all.sh --profile standard  # the full studies on a 2-core machine (tillage ~1.5 h measured; calibration not
-#                                    timed at its current heap size, ~35 runs of ~80 s estimated)
+#   ./run_all.sh --profile standard  # the full studies on a 2-core machine (measured: calibration ~1 h,
+#                                    tillage Box-Behnken ~2-3 h)
 #   ./run_all.sh --profile paper     # the seeds' full scale (for a cluster; see README)
 # Installs missing Debian packages itself. Every step writes under out/ and resumes: finished
 # runs are not redone when the job is started again.
