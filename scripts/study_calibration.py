@@ -408,7 +408,9 @@ def pool_rounds(rounds, best, target):
             "slope": fit["slope"], "intercept": fit["intercept"], "residual_sd": fit["residual_sd"],
             "x_target": fit["x_target"], "x_target_se": fit["x_target_se"],
             "mean_at_best": m, "ci95_at_best": half,
-            "error_pct_at_best": calibration.percent_error(m, target)}
+            "error_pct_at_best": calibration.percent_error(m, target),
+            # the statistical reading of "reached": the target inside the line's 95 % CI there
+            "target_in_ci95": bool(abs(m - target) <= half)}
 
 
 # ------------------------------------------------------------------ stage 6: direct shear

@@ -138,5 +138,8 @@ def test_pool_rounds_puts_every_heap_on_one_line(load_script):
     assert abs(p["mean_at_best"] - 25.0) < 1e-9
     # 12 heaps: the line's CI at the best round is far tighter than one round's (+-1.8 deg)
     assert 0 < p["ci95_at_best"] < 0.8
+    # 26 is 1 deg above the line there: outside its CI
+    assert p["target_in_ci95"] is False
+    assert mod.pool_rounds(rounds, best, 25.2)["target_in_ci95"] is True
     # one round only: nothing to pool
     assert mod.pool_rounds(rounds[:1], dict(rounds[0], mean=24.0), 26.0) is None

@@ -453,13 +453,22 @@ class PairFixer:
 
     YADE's Mindlin Ip2 takes ``eta``, ``krot`` and ``gamma`` as single global values; this sets each
     real Mindlin interaction's ``maxBendPl = eta_pair * R_mean``, ``kr = kr_pair`` and
-    ``adhesionForce = 4 pi gamma_pair R*`` on every call (cost ~1 us per interaction). Between two
-    calls a new contact carries the global (safe, smallest) values.
+    ``adhesionForce = 4 pi gamma_pair R*``. Between two calls a new contact carries the global
+    (safe, smallest) values.
+
+    Each call sets only the interactions made real since the previous call
+    (``Interaction.iterMadeReal``): the values are constants of the pair and the laws do not
+    change them, and a contact that comes back gets a new physics object and a new
+    ``iterMadeReal``, so this is what setting every interaction on every call did (bitwise: the
+    test compares two runs), at ~40 % of its cost (measured: the all-interaction pass took 29 %
+    of a shear run's wall time, 12.8 ms per call over 5,750 interactions).
     """
 
     def __init__(self, table):
         self.table = table
         self.calls = 0
+        self.last_iter = -1          # O.iter at the previous call (-1: set every interaction)
+        self.n_set = 0               # interactions set so far (for tests and timing)
 
     def __call__(self):
         from yade import O
@@ -469,9 +478,14 @@ class PairFixer:
             _ZERO = Vector3(0, 0, 0)
         table = self.table
         self.calls += 1
+        since = self.last_iter
+        self.last_iter = O.iter
         for i in O.interactions:
-            if not i.isReal:
+            # "<" and not "<=": one made real in the step of the previous call is set again
+            # (harmless) rather than risk missing it if engines ran in another order
+            if not i.isReal or i.iterMadeReal < since:
                 continue
+            self.n_set += 1
             b1, b2 = O.bodies[i.id1], O.bodies[i.id2]
             t = table.get(_key(b1.material.id, b2.material.id))
             ph = i.phys
