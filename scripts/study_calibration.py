@@ -425,9 +425,16 @@ def shear_rows(shear_base, knobs, sigmas, tag, seeds=None):
 
 
 def shear_taus(df, sigmas):
-    """Strength [Pa] per stress: the seed mean where a point ran on several seeds."""
-    return np.array([df.loc[df["description"].str.endswith(f"_{int(s / 1e3)}k"),
-                            "r.tau_strength_Pa"].mean() for s in sigmas])
+    """Strength [Pa] per stress: the seed mean where a point ran on several seeds. A stress
+    without any finished run stops the stage (AllRunsFailed), never a NaN in the fit."""
+    out = []
+    for s in sigmas:
+        sel = df.loc[df["description"].str.endswith(f"_{int(s / 1e3)}k"), "r.tau_strength_Pa"]
+        if sel.empty:
+            raise AllRunsFailed(f"shear: no finished run at {s / 1e3:g} kPa "
+                                f"({', '.join(df['description'])})")
+        out.append(sel.mean())
+    return np.array(out)
 
 
 def stage_shear(study, shear_base, prof, targets, jobs):
@@ -648,8 +655,7 @@ def main(argv=None):
         # 5. shear at the BBD optimum. It runs before the angle is verified because its knobs
         # that are loose-soil contact values too (profile "angle_shares": the soil modulus,
         # soil-soil friction) change the heap: verifying the angle first and again after the
-        # shear doubled the noise-limited refinement (the study of 2026-12-17 took 58 min, 30 of
-        # them for two refinements)
+        # shear ran two noise-limited refinements (the study of 2026-12-17: 30 of its 58 min)
         shear_base = dict(prof["shear"], seed=1, **{k: params[k] for k in SHEAR_FROM_HEAP})
         sbest, hist, sigmas, tvec = stage_shear(study, clip_params(shear_base, "shear"), prof,
                                                 shear_t, args.jobs)

@@ -143,3 +143,10 @@ def test_pool_rounds_puts_every_heap_on_one_line(load_script):
     assert mod.pool_rounds(rounds, best, 25.2)["target_in_ci95"] is True
     # one round only: nothing to pool
     assert mod.pool_rounds(rounds[:1], dict(rounds[0], mean=24.0), 26.0) is None
+
+
+def test_a_stress_without_a_finished_run_stops_the_shear_stage(load_script):
+    mod = load_script("study_calibration")
+    df = pd.DataFrame({"description": ["v0_x_50k", "v0_x_100k"], "r.tau_strength_Pa": [1.0, 2.0]})
+    with pytest.raises(mod.AllRunsFailed, match="150 kPa"):
+        mod.shear_taus(df, [50e3, 100e3, 150e3])
