@@ -459,9 +459,10 @@ class PairFixer:
     Each call sets only the interactions made real since the previous call
     (``Interaction.iterMadeReal``): the values are constants of the pair and the laws do not
     change them, and a contact that comes back gets a new physics object and a new
-    ``iterMadeReal``, so this is what setting every interaction on every call did (bitwise: the
-    test compares two runs), at ~40 % of its cost (measured: the all-interaction pass took 29 %
-    of a shear run's wall time, 12.8 ms per call over 5,750 interactions).
+    ``iterMadeReal``, so this is what setting every interaction on every call did (bitwise:
+    tests/scenes/test_pair_fixer.py compares two runs) for less (measured: the all-interaction
+    pass took 29 % of a shear run's wall time, 12.8 ms per call over 5,750 interactions; small
+    heap and shear runs then ran 22-32 % faster, a study's PB heaps 5 %: docs/calibration.md).
     """
 
     def __init__(self, table):
