@@ -424,14 +424,15 @@ def shear_rows(shear_base, knobs, sigmas, tag, seeds=None):
                  description=f"{tag}_s{seed}_{int(s / 1e3)}k") for seed in seeds for s in sigmas]
 
 
-def shear_taus(df, sigmas):
-    """Strength [Pa] per stress: the seed mean where a point ran on several seeds. A stress
-    without any finished run stops the stage (AllRunsFailed), never a NaN in the fit."""
+def shear_taus(df, sigmas, n_each=1):
+    """Strength [Pa] per stress: the mean of its ``n_each`` runs (one per seed where a point ran
+    on several seeds). A stress with fewer finished runs stops the stage (AllRunsFailed): never
+    a NaN in the fit, nor a seed mean over the seeds that happened to finish."""
     out = []
     for s in sigmas:
         sel = df.loc[df["description"].str.endswith(f"_{int(s / 1e3)}k"), "r.tau_strength_Pa"]
-        if sel.empty:
-            raise AllRunsFailed(f"shear: no finished run at {s / 1e3:g} kPa "
+        if len(sel) != n_each:
+            raise AllRunsFailed(f"shear: {len(sel)} of {n_each} runs finished at {s / 1e3:g} kPa "
                                 f"({', '.join(df['description'])})")
         out.append(sel.mean())
     return np.array(out)
@@ -464,10 +465,7 @@ def stage_shear(study, shear_base, prof, targets, jobs):
     df = run_rows("shear", study, "shear_f", rows, jobs)
     resp = []
     for ftag in tags:
-        sub = df[df["description"].str.startswith(ftag + "_")]
-        if len(sub) != len(sigmas):
-            raise AllRunsFailed(f"{study}_shear_f: a factorial corner ({ftag}) lost a run")
-        resp.append(shear_taus(sub, sigmas))
+        resp.append(shear_taus(df[df["description"].str.startswith(ftag + "_")], sigmas))
     # bilinear model tau_j = c0_j + g1_j a + g2_j b + g12_j a b from the 2x2 factorial (per
     # stress), in the knobs' model coordinates
     P = np.array([[1, fwd(k1, a), fwd(k2, b), fwd(k1, a) * fwd(k2, b)] for a, b in pts])
@@ -693,10 +691,7 @@ def main(argv=None):
         check_seeds = prof.get("shear_check_seeds")
         df = run_rows("shear", study, "shear_check", shear_rows(fin, {}, sigmas, ftag, check_seeds),
                       args.jobs)
-        taus = shear_taus(df, sigmas)
-        if check_seeds and len(df) != len(check_seeds) * len(sigmas):
-            raise AllRunsFailed(f"{study}_shear_check: {len(df)} of "
-                                f"{len(check_seeds) * len(sigmas)} runs finished")
+        taus = shear_taus(df, sigmas, n_each=len(check_seeds) if check_seeds else 1)
         err = 100 * (taus - tvec) / tvec
         check = {"knobs": sbest["knobs"], "params": {k: fin[k] for k in SHEAR_FROM_HEAP},
                  "tau_Pa": taus.tolist(), "err_pct": err.tolist(), "stage": "shear_check",

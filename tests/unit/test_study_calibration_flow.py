@@ -113,7 +113,7 @@ def test_shear_rows_and_seed_means(load_script):
     assert all(r["friction_ss"] == 0.7 for r in rows)
     df = pd.DataFrame({"description": [r["description"] for r in rows],
                        "r.tau_strength_Pa": [50.0, 150.0, 60.0, 170.0]})
-    assert mod.shear_taus(df, [50e3, 150e3]).tolist() == [55.0, 160.0]
+    assert mod.shear_taus(df, [50e3, 150e3], n_each=2).tolist() == [55.0, 160.0]
     # without seeds: the base's seed, the old names
     plain = mod.shear_rows({"seed": 1}, {}, [50e3], "v0_y")
     assert plain[0]["description"] == "v0_y_50k" and plain[0]["seed"] == 1
@@ -150,3 +150,9 @@ def test_a_stress_without_a_finished_run_stops_the_shear_stage(load_script):
     df = pd.DataFrame({"description": ["v0_x_50k", "v0_x_100k"], "r.tau_strength_Pa": [1.0, 2.0]})
     with pytest.raises(mod.AllRunsFailed, match="150 kPa"):
         mod.shear_taus(df, [50e3, 100e3, 150e3])
+    # a point on two seeds where one seed's 100 kPa run is missing: no mean over one seed
+    two = pd.DataFrame({"description": ["c_s1_50k", "c_s1_100k", "c_s2_50k"],
+                        "r.tau_strength_Pa": [1.0, 2.0, 3.0]})
+    with pytest.raises(mod.AllRunsFailed, match="1 of 2 runs finished at 100 kPa"):
+        mod.shear_taus(two, [50e3, 100e3], n_each=2)
+    assert mod.shear_taus(two, [50e3], n_each=2).tolist() == [2.0]
