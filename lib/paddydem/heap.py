@@ -14,9 +14,16 @@ Rule ``"flank"`` (default): in each sector, the fit starts outward of the last b
 near the axis, whose small area holds few particle tops and under-reads the surface, are left
 out) and runs outward to the first bin below ``max(lo_frac*Hb, toe_layers*d)`` (default 0.15 and
 one mean diameter: the one-particle layer rolled out past the toe is left out). The bins are
-fitted by least squares ``z = a + b*r``; the sector's angle is ``atan(-b)``. The heap angle is
-the mean over sectors with >= ``min_points`` points; the spread over sectors (std) and the
-per-sector lines are returned for the figure. Rule ``"band"`` (before December 2026; kept to
+fitted by least squares ``z = a + b*r``; the sector's angle is ``atan(-b)``. The heap angle
+(``pooling``) is either the mean of the sector angles over sectors with >= ``min_points`` points
+(``"mean"``, the default) or ``atan(-b)`` of one slope common to all fitted sectors, each with its
+own intercept (``"common"``: the least-squares slope of the points centred within their sector,
+so a sector weighs by its points and radial extent, and a heap whose apex is off the axis is not
+penalised). Both are always returned (``angle_mean_deg``, ``angle_common_deg``). On 78 heaps of
+the standard profile (26 settings with 2-4 seeds each) the common slope scattered less from seed
+to seed (pooled within-setting sd 1.50 against 1.85 deg) and read 1.1 deg lower
+(``scripts/heap_estimator_scatter.py``; docs/calibration.md). The spread over sectors (std) and
+the per-sector lines are returned for the figure. Rule ``"band"`` (before December 2026; kept to
 refit old records): every bin between 0.15 and 0.85 of the highest particle top, from the axis
 outward — it reads 5-8 deg low on a rough heap with a plateau (tests/unit/test_heap.py).
 
@@ -26,7 +33,8 @@ fitting the heap profile from images; here the fit is of the particles' surface 
 import math
 import statistics
 
-__all__ = ["fit_angle", "linear_fit", "mean_ci", "t975", "plot_heap"]
+__all__ = ["fit_angle", "linear_fit", "mean_ci", "t975", "plot_heap", "pooled_within_sd",
+           "POOLINGS"]
 
 # two-sided 95 % Student t quantiles t(0.975, df), df = 1..30
 _T975 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
@@ -53,6 +61,27 @@ def mean_ci(values):
     return m, t975(n - 1) * sd / math.sqrt(n), sd
 
 
+def pooled_within_sd(groups):
+    """Pooled within-group standard deviation of lists of repeats (e.g. one heap angle per
+    packing seed at each parameter setting): sqrt(sum of squares about each group's mean / sum of
+    (n_k - 1)). Groups of one value add nothing. Returns (sd, degrees of freedom).
+
+    >>> sd, df = pooled_within_sd([[30.0, 32.0], [25.0, 26.0, 27.0], [40.0]])
+    >>> round(sd, 4), df
+    (1.1547, 3)
+    """
+    ss, df = 0.0, 0
+    for g in groups:
+        if len(g) < 2:
+            continue
+        m = sum(g) / len(g)
+        ss += sum((v - m) ** 2 for v in g)
+        df += len(g) - 1
+    if df == 0:
+        raise ValueError("pooled_within_sd: no group has two values")
+    return math.sqrt(ss / df), df
+
+
 def linear_fit(xs, ys):
     """Least squares ``y = a + b x``: (a, b, r2)."""
     n = len(xs)
@@ -71,8 +100,24 @@ def linear_fit(xs, ys):
     return a, b, r2
 
 
+POOLINGS = ("mean", "common")
+
+
+def _common_slope_angle(sectors):
+    """atan(-b) [deg] of the slope b common to the sectors' points, each sector with its own
+    intercept: b = sum_k Sxy_k / sum_k Sxx_k over the points centred within their sector."""
+    sxy = sxx = 0.0
+    for sec in sectors:
+        pts = sec["points"]
+        mr = sum(p[0] for p in pts) / len(pts)
+        mz = sum(p[1] for p in pts) / len(pts)
+        sxy += sum((r - mr) * (z - mz) for r, z in pts)
+        sxx += sum((r - mr) ** 2 for r, _ in pts)
+    return math.degrees(math.atan(-sxy / sxx))
+
+
 def fit_angle(spheres, center=(0.0, 0.0), z0=0.0, n_azimuth=8, bin_width=None, lo_frac=0.15,
-              hi_frac=0.85, min_points=3, method="flank", toe_layers=1.0):
+              hi_frac=0.85, min_points=3, method="flank", toe_layers=1.0, pooling="mean"):
     """Fit the heap's free surface; return a dict.
 
     Parameters
@@ -92,10 +137,15 @@ def fit_angle(spheres, center=(0.0, 0.0), z0=0.0, n_azimuth=8, bin_width=None, l
     toe_layers : ``"flank"`` only: the band's lower edge is at least this many mean diameters
         [-] above the floor (on a heap 6 diameters high 0.15 H is below one diameter, and the
         one-particle layer that rolls out past the toe would be fitted)
+    pooling : how the sectors make the heap angle: ``"mean"`` (default) the mean of the sector
+        angles; ``"common"`` the angle of one slope common to all fitted sectors, each with its
+        own intercept
 
     Returns
     -------
-    dict: ``angle_deg`` (mean over fitted sectors), ``angle_std_deg`` (spread over sectors),
+    dict: ``angle_deg`` (by ``pooling``), ``angle_mean_deg`` (mean of the sector angles) and
+    ``angle_common_deg`` (the common slope's angle) [deg], ``pooling``, ``angle_std_deg``
+    (spread of the sector angles) [deg],
     ``sectors`` (list of dicts: ``azimuth_deg``, ``angle_deg``, ``a``, ``b``, ``r2``, ``points``
     [(r, z), ...]), ``n_sectors`` (fitted), ``height_m`` (H), ``bin_width_m``.
     If fewer than half of the sectors can be fitted, the band is widened once to 0.05-0.95 with
@@ -109,6 +159,8 @@ def fit_angle(spheres, center=(0.0, 0.0), z0=0.0, n_azimuth=8, bin_width=None, l
         bin_width = d_mean
     if method not in ("flank", "band"):
         raise ValueError(f"fit_angle: method {method!r} is not 'flank' or 'band'")
+    if pooling not in POOLINGS:
+        raise ValueError(f"fit_angle: pooling {pooling!r} is not one of {POOLINGS}")
     cx, cy = center
     height = max(s[2] + s[3] for s in spheres) - z0
     if height <= 0:
@@ -168,7 +220,7 @@ def fit_angle(spheres, center=(0.0, 0.0), z0=0.0, n_azimuth=8, bin_width=None, l
         if lo_frac > 0.05 or min_points > 2:
             # a steep or standing heap leaves few bins in the band: widen it once
             out = fit_angle(spheres, center, z0, n_azimuth, bin_width, 0.05, 0.95, 2, method,
-                            min(toe_layers, 0.5))
+                            min(toe_layers, 0.5), pooling)
             out["widened_band"] = True
             return out
         raise ValueError(f"fit_angle: only {len(fitted)} of {n_azimuth} sectors could be fitted "
@@ -177,7 +229,10 @@ def fit_angle(spheres, center=(0.0, 0.0), z0=0.0, n_azimuth=8, bin_width=None, l
     angles = [s["angle_deg"] for s in fitted]
     m = sum(angles) / len(angles)
     sd = math.sqrt(sum((a - m) ** 2 for a in angles) / (len(angles) - 1)) if len(angles) > 1 else 0.0
-    return {"angle_deg": m, "angle_std_deg": sd, "sectors": sectors, "n_sectors": len(fitted),
+    common = _common_slope_angle(fitted)
+    return {"angle_deg": m if pooling == "mean" else common, "angle_mean_deg": m,
+            "angle_common_deg": common, "pooling": pooling, "angle_std_deg": sd,
+            "sectors": sectors, "n_sectors": len(fitted),
             "height_m": height, "bin_width_m": bin_width, "widened_band": False,
             "method": method, "band_m": [lo_h, hi_h]}
 

@@ -100,3 +100,41 @@ def test_linear_fit_and_ci():
     assert m == pytest.approx(31.0)
     assert half == pytest.approx(4.303 * 1.0 / math.sqrt(3), rel=1e-3)
     assert heap.t975(1) == pytest.approx(12.706)
+
+
+@pytest.mark.parametrize("angle", [25.0, 35.0])
+def test_common_pooling_reads_a_rough_heap(angle):
+    sph = random_heap(angle)
+    fit = heap.fit_angle(sph, pooling="common")
+    assert fit["angle_deg"] == pytest.approx(angle, abs=1.5)
+    assert fit["pooling"] == "common" and fit["angle_deg"] == fit["angle_common_deg"]
+    # the default is still the mean of the sector angles, and both are always reported
+    mean = heap.fit_angle(sph)
+    assert mean["angle_deg"] == mean["angle_mean_deg"]
+    assert mean["angle_common_deg"] == pytest.approx(fit["angle_common_deg"])
+
+
+def test_common_slope_weighs_sectors_by_their_points():
+    # two sectors: a long flank at 30 deg (many bins) and a short one at 40 deg (3 bins); the
+    # mean of the angles is 35, the common slope lies near the long flank's
+    def sector(angle, n):
+        b = -math.tan(math.radians(angle))
+        return {"points": [(0.02 * j, 0.3 + b * 0.02 * j) for j in range(n)]}
+    long_, short = sector(30.0, 12), sector(40.0, 3)
+    common = heap._common_slope_angle([long_, short])
+    assert 30.0 < common < 31.0
+    # one sector alone: its own slope, whatever its intercept
+    assert heap._common_slope_angle([short]) == pytest.approx(40.0)
+
+
+def test_unknown_pooling_raises():
+    with pytest.raises(ValueError, match="pooling"):
+        heap.fit_angle(cone(30.0), pooling="median")
+
+
+def test_pooled_within_sd():
+    sd, df = heap.pooled_within_sd([[1.0, 3.0], [5.0, 5.0, 8.0]])
+    assert df == 3
+    assert sd == pytest.approx(math.sqrt((2.0 + 6.0) / 3))
+    with pytest.raises(ValueError, match="two values"):
+        heap.pooled_within_sd([[1.0], [2.0]])

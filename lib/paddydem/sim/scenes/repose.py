@@ -151,7 +151,7 @@ def run(params, run):
     spheres = [(b.state.pos[0], b.state.pos[1], b.state.pos[2], b.shape.radius)
                for b in O.bodies if b is not None and b.dynamic and hasattr(b.shape, "radius")]
     fit = heap.fit_angle(spheres, center=(0.0, 0.0), z0=0.0, n_azimuth=p["n_azimuth"],
-                         method=p["fit_method"])
+                         method=p["fit_method"], pooling=p["fit_pooling"])
     if fit["height_m"] > 0.85 * H or fit["angle_deg"] < -2.0:
         # a column that stood (cohesive) has no free-surface angle: not a heap
         raise RuntimeError(f"the column did not collapse into a heap (height {fit['height_m']:.3f} m"
@@ -169,6 +169,8 @@ def run(params, run):
     res = {
         "angle_deg": fit["angle_deg"], "angle_std_deg": fit["angle_std_deg"],
         "n_sectors": fit["n_sectors"], "heap_height_m": fit["height_m"],
+        "angle_mean_deg": fit["angle_mean_deg"], "angle_common_deg": fit["angle_common_deg"],
+        "fit_pooling": fit["pooling"],
         "fit_method": fit["method"], "fit_band_m": fit["band_m"],
         "sector_angles_deg": [s.get("angle_deg") for s in fit["sectors"]],
         "n_particles": len(pk), "n_stubble": n_stubble, "n_lost": lost["n"],
