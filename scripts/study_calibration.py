@@ -327,8 +327,9 @@ def verify(study, stage, params, seeds, jobs):
 def refine_angle(study, stage, params, knobs, report, target, prof, rounds_max, jobs,
                  first_may_fail=True):
     """Verify ``params`` over the profile's seeds; while the seed mean misses the target by more
-    than the tolerance, move one knob (``calibration.next_root_step``: secant, then guarded false
-    position once bracketed) and verify again, up to ``rounds_max`` more rounds. ``knobs``:
+    than the tolerance, move one knob (profile ``refine_rule``: "pooled",
+    ``calibration.next_pooled_step`` on every heap so far; "bracket", ``calibration.next_root_step``
+    on the round means: secant, then guarded false position once bracketed) and verify again, up to ``rounds_max`` more rounds. ``knobs``:
     [(name, model slope [deg per natural unit], longest step [natural units])] strongest first; a knob stuck at its bound hands
     over to the next, and so does one the seed means contradict. Rounds run as sub-studies ``<stage>0``, ``<stage>1``, ...
 
@@ -338,6 +339,14 @@ def refine_angle(study, stage, params, knobs, report, target, prof, rounds_max, 
     kname, slope, reach = knobs[k]
     rounds, best = [], None
     points = []          # (value of kname, seed-mean angle) of the rounds on the current knob
+    runs = []            # (value of kname, heap angle) of every heap of those rounds
+    # profile "refine_rule": "pooled" steps to the root of the line through every heap on the
+    # current knob (calibration.next_pooled_step); "bracket" (the rule of the studies frozen
+    # before 2026-12-17 c) to the secant / false position of the round means. With per-heap
+    # noise the pooled rule lands nearer the true root (tests/unit/test_calibration_refine.py)
+    rule = prof.get("refine_rule", "bracket")
+    if rule not in ("pooled", "bracket"):
+        raise ValueError(f"profile: refine_rule {rule!r} is not 'pooled' or 'bracket'")
     for rnd in range(rounds_max + 1):
         entry = {"params": {key: params[key] for key in report}, "tag": _tag(params),
                  "stage": f"{stage}{rnd}"}
@@ -362,8 +371,14 @@ def refine_angle(study, stage, params, knobs, report, target, prof, rounds_max, 
         if abs(err) <= prof["angle_tolerance_pct"]:
             break
         points.append((params[kname], stat["mean"]))
+        runs += [(params[kname], a) for a in angles]
         for _ in range(len(knobs)):
-            step = calibration.next_root_step(points, target, slope, max_step=reach)
+            if rule == "pooled":
+                step = calibration.next_pooled_step([x for x, _ in runs], [y for _, y in runs],
+                                                    target, slope, x_last=params[kname],
+                                                    max_step=reach)
+            else:
+                step = calibration.next_root_step(points, target, slope, max_step=reach)
             if step is None:
                 # the knob does not act as the model says: the next one starts from the best
                 # round so far, not from where this one wandered
@@ -371,6 +386,7 @@ def refine_angle(study, stage, params, knobs, report, target, prof, rounds_max, 
                     f"round {best['round']}")
                 params = dict(best_full)
                 stat = {"mean": best["mean"]}
+                angles = best["angles"]
             else:
                 new = clip_params({kname: step})[kname]
                 if new != params[kname]:
@@ -378,6 +394,7 @@ def refine_angle(study, stage, params, knobs, report, target, prof, rounds_max, 
             k = (k + 1) % len(knobs)
             kname, slope, reach = knobs[k]
             points = [(params[kname], stat["mean"])]
+            runs = [(params[kname], a) for a in angles]
         else:
             log(f"{stage}: every knob is at a bound; stopping")
             break

@@ -8,7 +8,7 @@ import math
 from paddydem import heap, paths
 
 __all__ = ["mohr_coulomb", "seed_summary", "load_targets", "percent_error", "next_root_step",
-           "log_interpolate_root", "pooled_line"]
+           "log_interpolate_root", "pooled_line", "next_pooled_step"]
 
 
 def mohr_coulomb(sigmas, taus):
@@ -189,3 +189,72 @@ def load_targets(path=None):
     with open(p) as fh:
         data = json.load(fh)
     return data
+
+
+def next_pooled_step(xs, ys, target, slope, x_last=None, max_step=None, t_min=2.0,
+                     slope_sd_frac=0.5):
+    """Next value of one factor in a noisy root search, from every run so far (not round means).
+
+    A line through the runs' centroid whose slope combines the model's ``slope`` (a prior of
+    relative sd ``slope_sd_frac``) with the runs' least-squares slope (weighted by its standard
+    error): the runs take over as they span more of x. The next x is where that line meets
+    ``target``, at most ``max_step`` from ``x_last`` (the last round's x; default the last
+    run's). Where the runs identify a slope of the other sign (``|t| >= t_min``), None: the
+    knob does not act as the model says, and the caller hands over to another. Unlike a secant
+    or a bracket on
+    round means, it does not chase one round's noise: each round moves the estimate of the root
+    by less as the runs pile up (a stochastic-approximation step).
+
+    Parameters
+    ----------
+    xs, ys : every run's factor value [natural units] and response (e.g. heap angle [deg])
+    target : the wanted response
+    slope : the model's dy/dx [response per natural unit], not 0
+    x_last : where the step starts [natural units]
+    max_step : longest step [natural units], None = unlimited
+    t_min : |slope / se| of a runs' slope against the model's that gives the knob up [-]
+    slope_sd_frac : the model slope's relative sd as a prior [-] (0.5: on synthetic refinements
+        with the standard heap's scatter, 0.3-1 did about as well; tests/unit/
+        test_calibration_refine.py)
+
+    Returns
+    -------
+    float : the next x (unclipped; the caller applies the factor's bounds), or None (see above)
+
+    >>> next_pooled_step([1, 1], [20.0, 22.0], 26.0, 2.5)           # one x: the model slope
+    3.0
+    >>> xs = [1, 1, 3, 3]; ys = [19.9, 20.1, 25.9, 26.1]    # the runs' 3 per unit outweighs 2
+    >>> round(next_pooled_step(xs, ys, 29.0, 2.0), 2)
+    4.0
+    >>> next_pooled_step([1, 1, 2, 2], [20, 26, 26, 20], 23.0, 2.0, max_step=0.25)  # flat, noisy
+    1.75
+    >>> next_pooled_step(xs, ys, 29.0, -2.0) is None                 # contradicted
+    True
+    """
+    if slope == 0:
+        raise ValueError("slope must not be 0")
+    n = len(xs)
+    if n == 0 or n != len(ys):
+        raise ValueError("next_pooled_step needs one y per x (and at least one)")
+    mx, my = sum(xs) / n, sum(ys) / n
+    b = slope
+    sxx = sum((x - mx) ** 2 for x in xs)
+    if n >= 3 and sxx > 0:
+        a_ls, b_ls, _ = heap.linear_fit(list(xs), list(ys))
+        ss = sum((y - a_ls - b_ls * x) ** 2 for x, y in zip(xs, ys))
+        se = math.sqrt(ss / (n - 2) / sxx)
+        if (se == 0 or abs(b_ls) / se >= t_min) and b_ls * slope < 0:
+            return None
+        if se == 0:
+            b = b_ls
+        else:
+            # the model's slope is a prior of relative sd slope_sd_frac, the runs' slope the data
+            wm, wd = 1.0 / (slope_sd_frac * slope) ** 2, 1.0 / se ** 2
+            b = (wm * slope + wd * b_ls) / (wm + wd)
+            if b * slope <= 0:
+                b = slope
+    x_new = mx + (target - my) / b
+    x0 = xs[-1] if x_last is None else x_last
+    if max_step is not None and abs(x_new - x0) > max_step:
+        x_new = x0 + math.copysign(max_step, x_new - x0)
+    return round(x_new, 12)
