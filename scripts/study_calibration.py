@@ -488,6 +488,16 @@ def stage_shear(study, shear_base, prof, targets, jobs):
     P = np.array([[1, fwd(k1, a), fwd(k2, b), fwd(k1, a) * fwd(k2, b)] for a, b in pts])
     coef = np.linalg.lstsq(P, np.array(resp), rcond=None)[0]
     history = [{"knobs": {k1: a, k2: b}, "tau_Pa": t.tolist()} for (a, b), t in zip(pts, resp)]
+    # profile "shear_rule": both keep the corners' model and shift it by how far the rounds
+    # missed it: "offset" (the studies frozen before 2026-12-17 c) by the last round's miss,
+    # "mean_offset" by the mean miss of every round so far. One run per point scatters by
+    # 3.5-8 %, and the rounds of the frozen studies sat 2-6 % below the corners' model (a
+    # bias a refit through the corners would keep); the mean offset averages the scatter and
+    # keeps the bias correction (tests/unit/test_study_calibration_flow.py, synthetic rounds)
+    rule = prof.get("shear_rule", "offset")
+    if rule not in ("offset", "mean_offset"):
+        raise ValueError(f"profile: shear_rule {rule!r} is not 'offset' or 'mean_offset'")
+    offs = []
 
     def model(x):
         a, b = x
@@ -498,6 +508,14 @@ def stage_shear(study, shear_base, prof, targets, jobs):
     hi = [fwd(k1, max(r1)), fwd(k2, max(r2))]
     x = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2])
     x = least_squares(lambda x: (model(x) - tvec) / tvec, x, bounds=(lo, hi)).x
+    reach = model_reach(model, lo, hi, tvec)
+    reach["knobs"] = knobs_at(reach.pop("x"))
+    log(f"shear: the corners' model meets the targets at best within {reach['max_err_pct']:.2f} % "
+        f"(at {reach['knobs']})")
+    if reach["max_err_pct"] > prof["shear_tolerance_pct"]:
+        log(f"shear: no point of the knobs' box meets the {prof['shear_tolerance_pct']} % "
+            "tolerance in the model: the simulated strength's shape over the stresses is out of "
+            "these two knobs' reach")
     best = None
     for rnd in range(prof["shear_refine_rounds"] + 1):
         knobs = knobs_at(x)
@@ -513,13 +531,34 @@ def stage_shear(study, shear_base, prof, targets, jobs):
                     "round": rnd, "stage": f"shear_v{rnd}", "tag": vtag}
         if np.max(np.abs(err)) <= prof["shear_tolerance_pct"]:
             break
-        # correct the model by the observed offset at this point, re-solve
-        off = taus - model(x)
+        # correct the model by the observed offset (this round's, or the rounds' mean), re-solve
+        offs.append(taus - model(x))
+        off = np.mean(offs, axis=0) if rule == "mean_offset" else offs[-1]
         x = least_squares(lambda y: (model(y) + off - tvec) / tvec, x, bounds=(lo, hi)).x
         if knobs_at(x) == knobs:
             log("shear: the corrected model gives the same knobs again; stopping")
             break
-    return best, history, sigmas, tvec
+    return best, history, sigmas, tvec, reach
+
+
+def model_reach(model, lo, hi, tvec, n=101):
+    """The smallest largest relative error [%] a model of the strengths can reach inside the
+    box [lo, hi] (model coordinates; a grid of n x n points), and where: whether the tolerance
+    is in reach of the two knobs at all, before rounds are spent on it. With the frozen studies'
+    corners it was 2.3 and 3.6 %: the simulated strength is concave over 50-150 kPa at low
+    modulus and friction, the targets lie on a line, and no knob setting of the two straightens
+    it enough.
+
+    Returns {"max_err_pct", "errors_pct" (per stress there), "x" (model coordinates)}."""
+    g0 = np.linspace(lo[0], hi[0], n)
+    g1 = np.linspace(lo[1], hi[1], n)
+    A, B = np.meshgrid(g0, g1, indexing="ij")
+    T = np.array(model((A[..., None], B[..., None])))       # (n, n, stresses)
+    err = 100 * (T - tvec) / tvec
+    worst = np.max(np.abs(err), axis=-1)
+    i, j = np.unravel_index(np.argmin(worst), worst.shape)
+    return {"max_err_pct": float(worst[i, j]), "errors_pct": err[i, j].tolist(),
+            "x": [float(g0[i]), float(g1[j])]}
 
 
 def heap_png(study, best, seed, png):
@@ -672,9 +711,9 @@ def main(argv=None):
         # soil-soil friction) change the heap: verifying the angle first and again after the
         # shear ran two noise-limited refinements (the study of 2026-12-17: 30 of its 58 min)
         shear_base = dict(prof["shear"], seed=1, **{k: params[k] for k in SHEAR_FROM_HEAP})
-        sbest, hist, sigmas, tvec = stage_shear(study, clip_params(shear_base, "shear"), prof,
-                                                shear_t, args.jobs)
-        summary["shear"] = {"best": sbest, "history": hist,
+        sbest, hist, sigmas, tvec, reach = stage_shear(study, clip_params(shear_base, "shear"),
+                                                       prof, shear_t, args.jobs)
+        summary["shear"] = {"best": sbest, "history": hist, "model_reach": reach,
                             "reached": max(abs(e) for e in sbest["err_pct"]) <= prof["shear_tolerance_pct"]}
         save_summary()
         pinned = {k: v for k, v in sbest["knobs"].items() if k in prof["angle_shares"]}

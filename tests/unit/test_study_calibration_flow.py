@@ -65,6 +65,8 @@ def test_angle_and_shear_targets_reached_jointly(study):
     # the log coordinate ("shear_knobs_log") hits the targets in its first round
     assert s["shear"]["best"]["round"] == 0, s["shear"]["history"]
     assert max(abs(e) for e in s["shear"]["best"]["err_pct"]) < 0.5
+    # ... and says so before the rounds: the corners' model reaches the targets in the box
+    assert s["shear"]["model_reach"]["max_err_pct"] < 0.5
     # the shear pins the soil modulus and soil-soil friction before the angle is verified; the
     # angle is refined on what is left, at the pinned values
     ver = s["verification"]
@@ -156,3 +158,58 @@ def test_a_stress_without_a_finished_run_stops_the_shear_stage(load_script):
     with pytest.raises(mod.AllRunsFailed, match="1 of 2 runs finished at 100 kPa"):
         mod.shear_taus(two, [50e3, 100e3], n_each=2)
     assert mod.shear_taus(two, [50e3], n_each=2).tolist() == [2.0]
+
+
+def test_model_reach_says_whether_the_tolerance_can_be_met(load_script):
+    import numpy as np
+    mod = load_script("study_calibration")
+    tvec = np.array([60e3, 85e3, 110e3])
+
+    # a model that meets every target at (0.3, 0.7): reach ~0 there
+    def exact(x):
+        a, b = x
+        return tvec * (1 + (a - 0.3) * np.array([1.0, 0.5, 0.2]) + (b - 0.7) * np.array([0.1, 0.3, 1.0]))
+    r = mod.model_reach(exact, [0, 0], [1, 1], tvec)
+    assert r["max_err_pct"] < 1.0
+    assert r["x"] == pytest.approx([0.3, 0.7], abs=0.02)
+    # a model whose middle stress always reads 8 % above the line of the other two (a concave
+    # envelope) can at best split it: 4 % either way, wherever the knobs are
+    def concave(x):
+        a, b = x
+        return tvec * (1 + 0.2 * (a - 0.5) + 0.1 * (b - 0.5)) * np.array([1.0, 1.08, 1.0])
+    r = mod.model_reach(concave, [0, 0], [1, 1], tvec)
+    assert r["max_err_pct"] == pytest.approx(100 * 0.08 / 2.08, rel=0.02)
+    assert r["errors_pct"][1] > 0 > r["errors_pct"][0]
+
+
+def test_shear_rule_is_checked(study):
+    mod, _, out = study
+    import json as _json
+    prof = _json.loads((paths.DATA / "calibration" / "profiles.json").read_text())["standard"]
+    with pytest.raises(ValueError, match="shear_rule"):
+        mod.stage_shear("bad", {"seed": 1}, dict(prof, shear_rule="refit"),
+                        {50e3: 59e3, 100e3: 85e3, 150e3: 111e3}, 1)
+
+
+@pytest.mark.parametrize("frozen, reach_pct", [("standard_2026-12-17b_a26_shear_first", 2.26),
+                                               ("standard_2026-12-17b_a28_shear_first", 3.59)])
+def test_frozen_shear_corners_barely_reach_the_tolerance(load_script, frozen, reach_pct):
+    # the documented reach of the frozen studies' shear factorials (docs/calibration.md): the
+    # corners' bilinear model in (log young_scale, friction) cannot meet all three stresses
+    # better than this anywhere in the box
+    import numpy as np
+    mod = load_script("study_calibration")
+    s = json.loads((paths.DATA / "calibration" / frozen / "summary.json").read_text())
+    corners = s["shear"]["history"][:4]
+    P = np.array([[1, math.log(h["knobs"]["young_scale"]), h["knobs"]["friction_ss"],
+                   math.log(h["knobs"]["young_scale"]) * h["knobs"]["friction_ss"]] for h in corners])
+    coef = np.linalg.solve(P, np.array([h["tau_Pa"] for h in corners]))
+
+    def model(x):
+        a, b = x
+        return coef[0] + coef[1] * a + coef[2] * b + coef[3] * a * b
+    tvec = np.array([s["target_shear_Pa"][k] for k in sorted(s["target_shear_Pa"], key=float)])
+    r = mod.model_reach(model, [math.log(2.5), 0.5], [math.log(6.0), 1.1], tvec)
+    assert r["max_err_pct"] == pytest.approx(reach_pct, abs=0.05)
+    # the pattern of a concave envelope: the middle stress high, the outer two low
+    assert r["errors_pct"][1] > 0 and r["errors_pct"][2] < 0
