@@ -32,8 +32,10 @@ ESTIMATORS = {
 
 
 def load_heaps(study_dirs):
-    """[(setting key, heap spheres)] of the finished repose runs that kept heap.csv."""
-    out = []
+    """[(setting key, heap spheres)] of the finished repose runs that kept heap.csv. A run of
+    the same setting and seed found again (studies that share stages, or a copy) is counted
+    once: one thread is deterministic, and a repeat would add a difference of zero."""
+    out, seen = [], set()
     for d in study_dirs:
         runs = Path(d) / "runs"
         if not runs.is_dir():
@@ -46,6 +48,9 @@ def load_heaps(study_dirs):
             params = rec.get("params") or {}
             key = json.dumps({k: v for k, v in sorted(params.items())
                               if k not in ("seed", "threads")}, sort_keys=True)
+            if (key, params.get("seed")) in seen:
+                continue
+            seen.add((key, params.get("seed")))
             with open(hc) as fh:
                 spheres = [(float(r["x_m"]), float(r["y_m"]), float(r["z_m"]), float(r["r_m"]))
                            for r in csv.DictReader(fh)]

@@ -19,10 +19,11 @@ fitted by least squares ``z = a + b*r``; the sector's angle is ``atan(-b)``. The
 (``"mean"``, the default) or ``atan(-b)`` of one slope common to all fitted sectors, each with its
 own intercept (``"common"``: the least-squares slope of the points centred within their sector,
 so a sector weighs by its points and radial extent, and a heap whose apex is off the axis is not
-penalised). Both are always returned (``angle_mean_deg``, ``angle_common_deg``). On 78 heaps of
-the standard profile (26 settings with 2-4 seeds each) the common slope scattered less from seed
-to seed (pooled within-setting sd 1.50 against 1.85 deg) and read 1.1 deg lower
-(``scripts/heap_estimator_scatter.py``; docs/calibration.md). The spread over sectors (std) and
+penalised). Both are always returned (``angle_mean_deg``, ``angle_common_deg``). On 134 heaps
+of the standard profile (40 settings with 2-4 seeds each) the common slope scattered 11 % less
+from seed to seed (pooled within-setting sd 1.57 against 1.76 deg; 19 % at the seed's modulus,
+2 % in the shear-first studies) and read 1.0 deg lower (``scripts/heap_estimator_scatter.py``;
+docs/calibration.md). The spread over sectors (std) and
 the per-sector lines are returned for the figure. Rule ``"band"`` (before December 2026; kept to
 refit old records): every bin between 0.15 and 0.85 of the highest particle top, from the axis
 outward — it reads 5-8 deg low on a rough heap with a plateau (tests/unit/test_heap.py).

@@ -50,3 +50,17 @@ def test_no_repeats_is_a_clear_error(tmp_path, capsys):
         hes.main([str(tmp_path)])
     with pytest.raises(SystemExit, match="no runs/"):
         hes.main([str(tmp_path / "nothing")])
+
+
+def test_a_run_shared_by_two_studies_counts_once(tmp_path):
+    # studies that share stages hold the same (setting, seed) run twice: a zero difference that
+    # would shrink every estimator's sd
+    a, b = tmp_path / "study_a", tmp_path / "study_b"
+    for root in (a, b):
+        for seed in (1, 2):
+            write_run(root, f"c_s{seed}", {"friction_ss": 0.6, "seed": seed},
+                      random_heap(30.0, seed=seed))
+    assert len(hes.load_heaps([a, b])) == 2
+    one = hes.scatter_table(hes.load_heaps([a]))
+    both = hes.scatter_table(hes.load_heaps([a, b]))
+    assert [r["sd_deg"] for r in both] == [r["sd_deg"] for r in one]

@@ -75,8 +75,8 @@ PARAMS = [
           kind="str", choices=("flank", "band")),
     Param("fit_pooling", "mean", "-", doc="how paddydem.heap.fit_angle makes the heap angle "
           "from its sectors: 'mean' of the sector angles, or 'common', one slope common to all "
-          "sectors (each with its own intercept; 19 % less seed-to-seed scatter and 1.1 deg lower "
-          "on the standard heaps, docs/calibration.md). Both are in every record",
+          "sectors (each with its own intercept; 11 % less seed-to-seed scatter and 1.0 deg lower "
+          "on 134 standard heaps, unevenly: docs/calibration.md). Both are in every record",
           source="numerical", kind="str", choices=("mean", "common")),
     Param("n_azimuth", 8, "-", 2, 36, "sectors of the angle fit", "numerical", kind="int"),
     Param("save_particles", True, "-", doc="write heap.csv (x, y, z, r) for the figure",
