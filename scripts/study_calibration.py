@@ -328,8 +328,9 @@ def refine_angle(study, stage, params, knobs, report, target, prof, rounds_max, 
                  first_may_fail=True):
     """Verify ``params`` over the profile's seeds; while the seed mean misses the target by more
     than the tolerance, move one knob (profile ``refine_rule``: "pooled",
-    ``calibration.next_pooled_step`` on every heap so far; "bracket", ``calibration.next_root_step``
-    on the round means: secant, then guarded false position once bracketed) and verify again, up to ``rounds_max`` more rounds. ``knobs``:
+    ``calibration.next_pooled_step`` on every heap so far; "bracket",
+    ``calibration.next_root_step`` on the round means: secant, then guarded false position once
+    bracketed) and verify again, up to ``rounds_max`` more rounds. ``knobs``:
     [(name, model slope [deg per natural unit], longest step [natural units])] strongest first; a knob stuck at its bound hands
     over to the next, and so does one the seed means contradict. Rounds run as sub-studies ``<stage>0``, ``<stage>1``, ...
 
@@ -493,7 +494,7 @@ def stage_shear(study, shear_base, prof, targets, jobs):
     # "mean_offset" by the mean miss of every round so far. One run per point scatters by
     # 3.5-8 %, and the rounds of the frozen studies sat 2-6 % below the corners' model (a
     # bias a refit through the corners would keep); the mean offset averages the scatter and
-    # keeps the bias correction (tests/unit/test_study_calibration_flow.py, synthetic rounds)
+    # keeps the bias correction (scripts/mc_refinement_rules.py: synthetic shear stages)
     rule = prof.get("shear_rule", "offset")
     if rule not in ("offset", "mean_offset"):
         raise ValueError(f"profile: shear_rule {rule!r} is not 'offset' or 'mean_offset'")
