@@ -21,8 +21,8 @@ own intercept (``"common"``: the least-squares slope of the points centred withi
 so a sector weighs by its points and radial extent, and a heap whose apex is off the axis is not
 penalised). Both are always returned (``angle_mean_deg``, ``angle_common_deg``). On 134 heaps
 of the standard profile (40 settings with 2-4 seeds each) the common slope scattered 11 % less
-from seed to seed (pooled within-setting sd 1.57 against 1.76 deg; 19 % at the seed's modulus,
-2 % in the shear-first studies) and read 1.0 deg lower (``scripts/heap_estimator_scatter.py``;
+from seed to seed (pooled within-setting sd 1.57 against 1.76 deg; 19 % in the earlier studies,
+2 % in the shear-first ones) and read 1.0 deg lower (``scripts/heap_estimator_scatter.py``;
 docs/calibration.md). The spread over sectors (std) and
 the per-sector lines are returned for the figure. Rule ``"band"`` (before December 2026; kept to
 refit old records): every bin between 0.15 and 0.85 of the highest particle top, from the axis
