@@ -22,12 +22,13 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "lib"))
 from paddydem import heap  # noqa: E402
 
-#: name -> fit_angle keywords (the scene's defaults are "flank", 8 sectors, pooling "mean")
+#: name -> (sectors, pooling); fit_angle returns both poolings of one fit (the scene's defaults
+#: are "flank", 8 sectors, pooling "mean")
 ESTIMATORS = {
-    "mean_8": {"n_azimuth": 8, "pooling": "mean"},
-    "common_8": {"n_azimuth": 8, "pooling": "common"},
-    "mean_16": {"n_azimuth": 16, "pooling": "mean"},
-    "common_16": {"n_azimuth": 16, "pooling": "common"},
+    "mean_8": (8, "mean"),
+    "common_8": (8, "common"),
+    "mean_16": (16, "mean"),
+    "common_16": (16, "common"),
 }
 
 
@@ -60,13 +61,14 @@ def load_heaps(study_dirs):
 
 def scatter_table(heaps, estimators=ESTIMATORS):
     """One row per estimator (see the module docstring for the columns)."""
+    # one fit per heap and sector count: it carries both poolings' angles
+    fits = {n: [heap.fit_angle(spheres, n_azimuth=n) for _, spheres in heaps]
+            for n in sorted({n for n, _ in estimators.values()})}
     rows = []
-    for name, kw in estimators.items():
-        groups, angles = defaultdict(list), []
-        for key, spheres in heaps:
-            a = heap.fit_angle(spheres, **kw)["angle_deg"]
-            groups[key].append(a)
-            angles.append(a)
+    for name, (n_azimuth, pooling) in estimators.items():
+        groups = defaultdict(list)
+        for (key, _), fit in zip(heaps, fits[n_azimuth]):
+            groups[key].append(fit[f"angle_{pooling}_deg"])
         multi = [g for g in groups.values() if len(g) >= 2]
         sd, df = heap.pooled_within_sd(multi)
         used = [a for g in multi for a in g]

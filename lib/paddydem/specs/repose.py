@@ -7,6 +7,7 @@ default to seed 001 Tables 1 and 4 (``data/materials/pairs.csv``); the calibrati
 000 (soil-soil restitution, friction, rolling friction, surface energy; soil-stubble friction) are
 table columns. Hertz-Mindlin contact (see :mod:`paddydem.sim.materials`).
 """
+from paddydem.heap import POOLINGS
 from paddydem.parameters import Param
 
 PARAMS = [
@@ -77,7 +78,7 @@ PARAMS = [
           "from its sectors: 'mean' of the sector angles, or 'common', one slope common to all "
           "sectors (each with its own intercept; 11 % less seed-to-seed scatter and 1.0 deg lower "
           "on 134 standard heaps, unevenly: docs/calibration.md). Both are in every record",
-          source="numerical", kind="str", choices=("mean", "common")),
+          source="numerical", kind="str", choices=POOLINGS),
     Param("n_azimuth", 8, "-", 2, 36, "sectors of the angle fit", "numerical", kind="int"),
     Param("save_particles", True, "-", doc="write heap.csv (x, y, z, r) for the figure",
           source="numerical", kind="bool"),
