@@ -38,6 +38,12 @@ targets ``data/targets/calibration_targets.json`` unless given on the command li
 7. The shear once more at the final values (``summary.json`` "shear_check"). So the shear pins
    the soil modulus and friction, the angle surface energy and the rolling frictions.
    ``--skip-shear``: stage 6 alone, at the optimum.
+
+With ``shear_pins_first`` (standard and paper profiles since 2026-12-17 d) stage 5 runs right
+after stage 1, at the PB centres of the loose-soil values, as sub-studies ``calib_<profile>_shear_*``
+that studies of other target angles share; stages 2-4 then run at the shear's modulus and
+friction over the PB factors it left free, and the steepest ascent takes its direction from the
+centre run on two seeds (``<study>_sa_centre``), not from the PB mean.
 """
 import argparse
 import json
@@ -176,10 +182,23 @@ def pareto_png(eff, df_res, alpha, png):
 
 
 # ------------------------------------------------------------------ stage 2: steepest ascent
-def stage_sa(study, facs, keep, pb, base, prof, target, jobs):
+def stage_sa(study, facs, keep, pb, base, prof, target, jobs, centre_seeds=None):
+    """Steepest ascent (or descent) toward the target from the kept factors' centres. The
+    direction: the PB runs' mean against the target, or with ``centre_seeds`` the mean of the
+    path's first point run on those seeds (when ``base`` holds values the PB did not run at,
+    such as the shear's modulus, the PB mean says nothing of where the centre stands)."""
     sym = {f.symbol: f for f in facs}
     coefs = {e["symbol"]: e["coef"] for e in pb["effects"] if e["symbol"] in keep}
     centre = float(np.mean(pb["angles"]))
+    kf0 = [sym[s] for s in keep]
+    centre_run = None
+    if centre_seeds:
+        row0 = dict(base, **clip_params({f.name: f.centre for f in kf0}))
+        stat, angles, _ = verify(study, "sa_centre", row0, centre_seeds, jobs)
+        centre = stat["mean"]
+        centre_run = {"seeds": list(centre_seeds), "angles": angles, "mean": centre}
+        log(f"steepest: the centre at the pinned values stands at {centre:.2f} deg "
+            f"({len(angles)} seeds)")
     maximise = centre < target
     key = max(coefs, key=lambda s: abs(coefs[s]))
     step = 0.5 * abs(sym[key].half_range)
@@ -206,7 +225,8 @@ def stage_sa(study, facs, keep, pb, base, prof, target, jobs):
             half[f.name] = 0.5 * abs(f.half_range)
     return {"path": [dict(r, angle_deg=float(a)) for r, a in zip(rows, y)], "best_step": best,
             "best_description": rows[best]["description"],
-            "centre": centre_vals, "half_range": half, "maximise": maximise, "key": key}
+            "centre": centre_vals, "half_range": half, "maximise": maximise, "key": key,
+            "direction_from": centre_run or {"pb_mean": centre}}
 
 
 # ------------------------------------------------------------------ stage 3: Box-Behnken
@@ -677,11 +697,37 @@ def main(argv=None):
                            f"p < {prof['alpha']})")
     log(f"PB effects: " + ", ".join(f"{e['name']} {e['effect_deg']:+.2f} (p {e['p']:.3f})"
                                     for e in pb["effects"]))
-    # non-kept factors: their centre values
+    pinned, shear_done = {}, None
+    if prof.get("shear_pins_first") and not args.skip_shear:
+        # 2a. the shear before the angle's DOE (profile "shear_pins_first"): it pins the soil
+        # modulus and soil-soil friction, which change the heap too, so the steepest ascent and
+        # the Box-Behnken then model the angle at those values. In the studies that ran the shear
+        # after the Box-Behnken, pinning them moved the heap by -4 deg off the model's optimum
+        # and the 28 deg study never came back within reach (docs/calibration.md). The other
+        # loose-soil values of the shear sample are the PB centres, so the stage depends on the
+        # shear targets only and studies of other target angles share it (sub-studies
+        # calib_<profile>_shear_*)
+        centres = {f.name: f.centre for f in facs}
+        shear_base = dict(prof["shear"], seed=1, **{k: centres.get(k, base.get(k))
+                                                    for k in SHEAR_FROM_HEAP})
+        shear_done = stage_shear(f"calib_{args.profile}", clip_params(shear_base, "shear"), prof,
+                                 shear_t, args.jobs)
+        sbest, hist, sigmas, tvec, reach = shear_done
+        summary["shear"] = {"best": sbest, "history": hist, "model_reach": reach, "order": "first",
+                            "reached": max(abs(e) for e in sbest["err_pct"]) <= prof["shear_tolerance_pct"]}
+        pinned = {k: v for k, v in sbest["knobs"].items() if k in prof["angle_shares"]}
+        # the angle's DOE runs over the factors the shear left free
+        keep = [e["symbol"] for e in pb["effects"]
+                if e["name"] not in pinned][:prof["n_bbd_factors"]]
+        summary["kept_for_bbd"] = keep
+        summary["kept_why"] += f"; not pinned by the shear ({', '.join(pinned)})"
+        save_summary()
+    # non-kept factors: their centre values (the shear's where it pinned them)
     fixed = {f.name: f.centre for f in facs if f.symbol not in keep}
-    base2 = dict(base, **clip_params(fixed))
+    base2 = dict(base, **clip_params(dict(fixed, **pinned)))
     # 2. steepest ascent
-    sa = stage_sa(study, facs, keep, pb, base2, prof, target, args.jobs)
+    sa = stage_sa(study, facs, keep, pb, base2, prof, target, args.jobs,
+                  centre_seeds=prof["bbd_center_seeds"][:2] if pinned else None)
     summary["steepest"] = {k: v for k, v in sa.items()}
     log(f"steepest path angles: {[round(r['angle_deg'], 2) for r in sa['path']]}; "
         f"centre step {sa['best_step']}")
@@ -705,8 +751,7 @@ def main(argv=None):
     knobs = [(f.name, fit.coefficients[f.symbol] / f.half_range, abs(f.half_range))
              for f in sorted(bf, key=lambda f: -abs(fit.coefficients[f.symbol]))]
     report = list(chosen["natural"])
-    pinned = {}
-    if not args.skip_shear:
+    if shear_done is None and not args.skip_shear:
         # 5. shear at the BBD optimum. It runs before the angle is verified because its knobs
         # that are loose-soil contact values too (profile "angle_shares": the soil modulus,
         # soil-soil friction) change the heap: verifying the angle first and again after the

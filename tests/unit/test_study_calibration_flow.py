@@ -39,7 +39,7 @@ def study(load_script, monkeypatch, tmp_path):
     calls = []
 
     def fake_run_rows(scene, study, stage, rows, jobs):
-        calls.append((scene, stage, len(rows)))
+        calls.append((scene, stage, len(rows), study))
         out = []
         for r in rows:
             if scene == "repose":
@@ -91,6 +91,39 @@ def test_angle_and_shear_targets_reached_jointly(study):
     assert stages.index("shear_f") < stages.index("verify0")
     assert stages[-1] == "shear_check"
     assert not any(st.startswith("joint") for st in stages)
+    # profile "shear_pins_first": the shear right after the PB, shared by every target angle of
+    # the profile; the angle's DOE then runs at the pinned values over the factors left free,
+    # its direction taken from the centre run there
+    assert stages.index("pb") < stages.index("shear_f") < stages.index("sa_centre") \
+        < stages.index("sa") < stages.index("bbd")
+    assert {c[3] for c in calls if c[1].startswith("shear_") and c[1] != "shear_check"} \
+        == {"calib_standard"}
+    assert s["shear"]["order"] == "first"
+    kept = {f["name"] for f in s["bbd"]["factors"]}
+    assert not kept & set(ver["pinned_by_shear"])
+    assert s["steepest"]["direction_from"]["seeds"] == [1, 2]
+    for r in s["steepest"]["path"]:
+        for k, v in ver["pinned_by_shear"].items():
+            assert r[k] == v
+
+
+def test_the_older_order_runs_the_shear_after_the_box_behnken(study, monkeypatch):
+    # shear_pins_first false (the studies frozen before 2026-12-17 d): PB -> SA -> BBD -> shear
+    mod, calls, out = study
+    import shutil
+    cal = out / "cal"
+    shutil.copytree(mod.CAL, cal, ignore=shutil.ignore_patterns("standard_*", "dt_check_*"))
+    prof = json.loads((cal / "profiles.json").read_text())
+    prof["standard"]["shear_pins_first"] = False
+    (cal / "profiles.json").write_text(json.dumps(prof))
+    monkeypatch.setattr(mod, "CAL", cal)
+    assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "old"]) == 0
+    stages = [c[1] for c in calls]
+    assert stages.index("bbd") < stages.index("shear_f") < stages.index("verify0")
+    assert "sa_centre" not in stages
+    assert {c[3] for c in calls if c[1] == "shear_f"} == {"old"}
+    s = json.loads((out / "old" / "summary.json").read_text())
+    assert "order" not in s["shear"] and "pb_mean" in s["steepest"]["direction_from"]
 
 
 def test_a_different_target_moves_the_solution(study):
