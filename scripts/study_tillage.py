@@ -77,10 +77,16 @@ def report(summary, out, profile):
               "(seed: -73.3 mm, 273.6 r/min, 0.6 m/s, 17.4 kW, 95.3 %)", ""]
     if "verification" in summary:
         v = summary["verification"]
-        L += ["## Verification at the optimum", "", "| response | predicted | simulated mean | sd | n | error % |",
-              "|---|---|---|---|---|---|"]
+        L += ["## Verification at the optimum", "",
+              "Design-Expert's confirmation: the mean of the n runs against the reduced model's 95 % "
+              "prediction interval for a mean of n new runs at the optimum.", "",
+              "| response | predicted | 95 % PI (mean of n) | simulated mean | sd | n | error % | inside PI |",
+              "|---|---|---|---|---|---|---|---|"]
         for k, row in v.items():
-            L.append(f"| {k} | {row['predicted']:.3f} | {row['mean']:.3f} | {row['sd']:.3f} | {row['n']} | {row['error_pct']:.1f} |")
+            pi = (f"{row['pi95_low']:.3f} .. {row['pi95_high']:.3f}" if "pi95_low" in row else "-")
+            inside = ("yes" if row["inside_pi95"] else "**no**") if "inside_pi95" in row else "-"
+            L.append(f"| {k} | {row['predicted']:.3f} | {pi} | {row['mean']:.3f} | {row['sd']:.3f} | "
+                     f"{row['n']} | {row['error_pct']:.1f} | {inside} |")
     pc = summary["responses"]["PC"]["observed"]
     inside = SEED_PC_BAND[0] <= pc["min"] and pc["max"] <= SEED_PC_BAND[1]
     L += ["", f"Scaled power {pc['min']:.2f} .. {pc['max']:.2f} kW: {'inside' if inside else 'OUTSIDE'} the seed's "
@@ -169,13 +175,20 @@ def main(argv=None):
             vdf = batch.run_study("tillage", vdir / "verify.table", vstudy, jobs=jobs,
                                   redo_stale=args.redo_stale)
             summary["verification"] = {}
+            x0 = [summary["optimum"]["coded"][f.symbol] for f in FACTORS]
             for r in RESPONSES:
                 sims = vdf[r.column].astype(float)
                 pred = summary["optimum"]["predictions"][r.name]
+                # Design-Expert's confirmation: the mean of the n runs against the reduced
+                # model's 95 % prediction interval for a mean of n new runs there
+                conf = fits[r.name].confirmation(x0, n=len(sims))
                 summary["verification"][r.name] = {
                     "predicted": pred, "mean": float(sims.mean()), "n": int(len(sims)),
                     "sd": float(sims.std(ddof=1)) if len(sims) > 1 else 0.0,
-                    "error_pct": float(abs(sims.mean() - pred) / abs(pred) * 100)}
+                    "error_pct": float(abs(sims.mean() - pred) / abs(pred) * 100),
+                    "pi95_low": conf["pi_low"], "pi95_high": conf["pi_high"],
+                    "inside_pi95": bool(conf["pi_low"] <= sims.mean() <= conf["pi_high"]),
+                    "values": sims.tolist()}
     except batch.STUDY_ERRORS as exc:
         return batch.report_error(exc)
     commit, dirty = records.git_commit()

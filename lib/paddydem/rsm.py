@@ -494,6 +494,49 @@ class RSMFit:
         X = _model_matrix(frame, self.terms, self.symbols)
         return X.values @ self.coefficients[X.columns].values
 
+    def confirmation(self, coded, n=1, level=0.95):
+        """Design-Expert's point prediction / confirmation of one coded point: the predicted mean
+        [response unit], its confidence interval, and the prediction interval for the mean of
+        ``n`` new runs there (a confirmation passes when that mean falls inside it).
+
+        se_mean = s sqrt(x0' (X'X)^-1 x0), se_pred = s sqrt(1/n + x0' (X'X)^-1 x0), both with
+        the residual's t quantile (Montgomery, Design and Analysis of Experiments, 10.4-10.6).
+
+        Returns {"predicted", "se_mean", "se_pred", "n", "level", "ci_low", "ci_high",
+        "pi_low", "pi_high", "df"}.
+
+        A line through (-1, 1), (0, 2), (0, 2.2), (1, 3): y = 2.05 + 1.0 A, s^2 = 0.03 / 2 =
+        0.015 on 2 df; at x0 = (1, 0.5), x0'(X'X)^-1 x0 = 1/4 + 0.25/2 = 0.375, so se_mean =
+        sqrt(0.015 x 0.375) = 0.075 and, for 2 runs, se_pred = sqrt(0.015 x (1/2 + 0.375)) =
+        0.1146; t(0.975, 2) = 4.303 (for n = 1 the interval is statsmodels' ``obs_ci``).
+
+        >>> d = pd.DataFrame({'A': [-1, 0, 0, 1], 'y': [1.0, 2.0, 2.2, 3.0]})
+        >>> c = fit(d, 'y', terms=['A']).confirmation([0.5], n=2)
+        >>> round(c['predicted'], 3), round(c['se_mean'], 4), round(c['se_pred'], 4)
+        (2.55, 0.075, 0.1146)
+        >>> round(c['pi_low'], 3), round(c['pi_high'], 3)
+        (2.057, 3.043)
+        """
+        if n < 1:
+            raise ValueError(f"confirmation: n must be >= 1 runs, got {n}")
+        frame = self._coded_frame(coded)
+        if len(frame) != 1:
+            raise ValueError(f"confirmation: one coded point, got {len(frame)}")
+        x0 = _model_matrix(frame, self.terms, self.symbols)
+        cols = list(x0.columns)
+        v = x0.values[0]
+        cov = self.results.normalized_cov_params.loc[cols, cols].values
+        h0 = float(v @ cov @ v)
+        s2 = self._ms_res
+        df = int(self.stats["df_residual"])
+        t = float(_st.t.ppf(0.5 + level / 2, df))
+        pred = float(v @ self.coefficients[cols].values)
+        se_mean = math.sqrt(s2 * h0)
+        se_pred = math.sqrt(s2 * (1.0 / n + h0))
+        return {"predicted": pred, "se_mean": se_mean, "se_pred": se_pred, "n": int(n),
+                "level": level, "df": df, "ci_low": pred - t * se_mean, "ci_high": pred + t * se_mean,
+                "pi_low": pred - t * se_pred, "pi_high": pred + t * se_pred}
+
     def equation_coded(self, digits=4):
         """The coded equation, e.g. ``'PC = 15.67 + 3.43*A + ... + 1.2*A^2'`` (``digits``
         significant figures)."""

@@ -369,3 +369,26 @@ def test_intercept_only_after_elimination():
     assert f.terms == [] and len(f.elimination_log) == 5
     assert f.predict([[0.3, -0.2]])[0] == pytest.approx(d["y"].mean())
     assert f.anova.loc["Model", "df"] == 0
+
+
+def test_confirmation_intervals_match_statsmodels_and_shrink_with_n(bbd):
+    # the seed's Table 8 quadratic at its desirability optimum (Ln -73.3 mm, 273.6 r/min,
+    # 0.6 m/s: coded 0.8325, 0.12, -1): n = 1 is statsmodels' observation interval
+    f = rsm.fit(bbd, "M", symbols="ABC")
+    x0 = [0.8325, 0.12, -1.0]
+    c1 = f.confirmation(x0, n=1)
+    X0 = rsm._model_matrix(pd.DataFrame([x0], columns=list("ABC")), f.terms, f.symbols)
+    sf = f.results.get_prediction(X0).summary_frame(alpha=0.05)
+    assert c1["predicted"] == pytest.approx(float(sf["mean"].iloc[0]), abs=1e-10)
+    assert c1["ci_low"] == pytest.approx(float(sf["mean_ci_lower"].iloc[0]), abs=1e-10)
+    assert c1["pi_low"] == pytest.approx(float(sf["obs_ci_lower"].iloc[0]), abs=1e-10)
+    assert c1["pi_high"] == pytest.approx(float(sf["obs_ci_upper"].iloc[0]), abs=1e-10)
+    # the mean of 3 runs: a narrower interval, never narrower than the mean's own CI
+    c3 = f.confirmation(x0, n=3)
+    assert c3["pi_high"] - c3["pi_low"] < c1["pi_high"] - c1["pi_low"]
+    assert c3["pi_high"] - c3["pi_low"] > c3["ci_high"] - c3["ci_low"]
+    assert c3["se_pred"] ** 2 == pytest.approx(c3["se_mean"] ** 2 + f.stats["std_dev"] ** 2 / 3)
+    with pytest.raises(ValueError, match="n must be"):
+        f.confirmation(x0, n=0)
+    with pytest.raises(ValueError, match="one coded point"):
+        f.confirmation(np.zeros((2, 3)))

@@ -25,3 +25,18 @@ def test_report_names_differing_signs_and_the_power_band(tmp_path, load_script):
     # frozen PC 15.2-36.3 kW: outside the seed's 10.5-22.6 kW band
     assert "OUTSIDE the seed's 10.5-22.6 kW band" in text
     assert "| run01 |" in text and "| run17 |" in text
+
+
+def test_report_sets_the_verification_beside_the_prediction_interval(tmp_path, load_script):
+    mod = load_script("study_tillage")
+    summary = json.loads((FROZEN / "summary.json").read_text())
+    shutil.copy(FROZEN / "responses.csv", tmp_path / "responses.csv")
+    summary["verification"] = {
+        "PC": {"predicted": 7.2, "mean": 12.0, "sd": 0.5, "n": 3, "error_pct": 66.7,
+               "pi95_low": 4.0, "pi95_high": 10.4, "inside_pi95": False},
+        "M": {"predicted": 93.5, "mean": 92.0, "sd": 2.0, "n": 3, "error_pct": 1.6,
+              "pi95_low": 88.0, "pi95_high": 99.0, "inside_pi95": True}}
+    mod.report(summary, tmp_path, "standard")
+    text = (tmp_path / "report.md").read_text()
+    assert "| PC | 7.200 | 4.000 .. 10.400 | 12.000 | 0.500 | 3 | 66.7 | **no** |" in text
+    assert "| M | 93.500 | 88.000 .. 99.000 | 92.000 | 2.000 | 3 | 1.6 | yes |" in text
