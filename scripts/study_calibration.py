@@ -452,28 +452,63 @@ def pool_rounds(rounds, best, target):
 
 
 # ------------------------------------------------------------------ stage 6: direct shear
-def shear_rows(shear_base, knobs, sigmas, tag, seeds=None):
+def shear_rows(shear_base, knobs, sigmas, tag, seeds=None, extra=()):
     """Rows of one shear point at every stress; with ``seeds``, one row per seed and stress
-    (descriptions ``<tag>_s<seed>_<kPa>k``), else on the base's seed (``<tag>_<kPa>k``)."""
+    (descriptions ``<tag>_s<seed>_<kPa>k``), else on the base's seed (``<tag>_<kPa>k``).
+    ``extra``: (stress [Pa], seed) pairs of further runs (``idle_fill``), named like the seeded
+    rows, that ``shear_taus`` averages with the others at their stress."""
     if not seeds:
-        return [dict(shear_base, **knobs, normal_stress=float(s),
+        rows = [dict(shear_base, **knobs, normal_stress=float(s),
                      description=f"{tag}_{int(s / 1e3)}k") for s in sigmas]
-    return [dict(shear_base, **knobs, seed=int(seed), normal_stress=float(s),
-                 description=f"{tag}_s{seed}_{int(s / 1e3)}k") for seed in seeds for s in sigmas]
+    else:
+        rows = [dict(shear_base, **knobs, seed=int(seed), normal_stress=float(s),
+                     description=f"{tag}_s{seed}_{int(s / 1e3)}k") for seed in seeds for s in sigmas]
+    return rows + [dict(shear_base, **knobs, seed=int(seed), normal_stress=float(s),
+                        description=f"{tag}_s{seed}_{int(s / 1e3)}k") for s, seed in extra]
+
+
+def idle_fill(sigmas, n_runs, jobs, seeds_used):
+    """Runs that fill the cores left idle by the last batch of ``n_runs`` shear runs on ``jobs``
+    cores, as (stress [Pa], seed): one more seed at the lowest stresses first, whose strength
+    scatters most between seeds (8.0 / 3.8 / 3.5 % at 50 / 100 / 150 kPa, docs/calibration.md).
+    They cost no wall time, and a two-seed mean at 50 kPa scatters by 1/sqrt(2) of one run.
+
+    >>> idle_fill([50e3, 100e3, 150e3], 3, 2, [1])
+    [(50000.0, 2)]
+    >>> idle_fill([50e3, 100e3, 150e3], 3, 1, [1]), idle_fill([50e3, 100e3, 150e3], 12, 2, [1])
+    ([], [])
+    """
+    n = (-n_runs) % jobs
+    seed = max(seeds_used) + 1
+    return [(float(s), seed) for s in sorted(sigmas)[:n]]
 
 
 def shear_taus(df, sigmas, n_each=1):
-    """Strength [Pa] per stress: the mean of its ``n_each`` runs (one per seed where a point ran
-    on several seeds). A stress with fewer finished runs stops the stage (AllRunsFailed): never
-    a NaN in the fit, nor a seed mean over the seeds that happened to finish."""
+    """Strength [Pa] per stress: the mean of its runs (one per seed where a point ran on several
+    seeds). ``n_each``: the runs expected per stress, one number or {stress: number}. A stress
+    with fewer finished runs stops the stage (AllRunsFailed): never a NaN in the fit, nor a seed
+    mean over the seeds that happened to finish."""
     out = []
     for s in sigmas:
+        want = n_each.get(s, 1) if isinstance(n_each, dict) else n_each
         sel = df.loc[df["description"].str.endswith(f"_{int(s / 1e3)}k"), "r.tau_strength_Pa"]
-        if len(sel) != n_each:
-            raise AllRunsFailed(f"shear: {len(sel)} of {n_each} runs finished at {s / 1e3:g} kPa "
+        if len(sel) != want:
+            raise AllRunsFailed(f"shear: {len(sel)} of {want} runs finished at {s / 1e3:g} kPa "
                                 f"({', '.join(df['description'])})")
         out.append(sel.mean())
     return np.array(out)
+
+
+def shear_point(study, stage, base, knobs, sigmas, tag, prof, jobs, seeds=None):
+    """Run one shear point at every stress (as sub-study ``<study>_<stage>``) and return its
+    strengths [Pa] per stress. Profile ``shear_fill_idle``: the cores the last batch leaves idle
+    run more seeds (``idle_fill``)."""
+    used = list(seeds) if seeds else [int(base.get("seed", 1))]
+    n = len(sigmas) * len(used)
+    extra = idle_fill(sigmas, n, jobs, used) if prof.get("shear_fill_idle") else []
+    df = run_rows("shear", study, stage, shear_rows(base, knobs, sigmas, tag, seeds, extra), jobs)
+    n_each = {s: len(used) + sum(1 for x, _ in extra if x == s) for s in sigmas}
+    return shear_taus(df, sigmas, n_each)
 
 
 def stage_shear(study, shear_base, prof, targets, jobs):
@@ -541,9 +576,7 @@ def stage_shear(study, shear_base, prof, targets, jobs):
     for rnd in range(prof["shear_refine_rounds"] + 1):
         knobs = knobs_at(x)
         vtag = f"v{rnd}_{_tag(dict(shear_base, **knobs))}"
-        df = run_rows("shear", study, f"shear_v{rnd}", shear_rows(shear_base, knobs, sigmas, vtag),
-                      jobs)
-        taus = shear_taus(df, sigmas)
+        taus = shear_point(study, f"shear_v{rnd}", shear_base, knobs, sigmas, vtag, prof, jobs)
         err = 100 * (taus - tvec) / tvec
         history.append({"knobs": knobs, "tau_Pa": taus.tolist(), "err_pct": err.tolist()})
         log(f"shear round {rnd}: {knobs} tau {np.round(taus / 1e3, 2)} kPa, err {np.round(err, 2)} %")
@@ -791,9 +824,7 @@ def main(argv=None):
         fin = clip_params(fin, "shear")
         ftag = f"c_{_tag(fin)}"
         check_seeds = prof.get("shear_check_seeds")
-        df = run_rows("shear", study, "shear_check", shear_rows(fin, {}, sigmas, ftag, check_seeds),
-                      args.jobs)
-        taus = shear_taus(df, sigmas, n_each=len(check_seeds) if check_seeds else 1)
+        taus = shear_point(study, "shear_check", fin, {}, sigmas, ftag, prof, args.jobs, check_seeds)
         err = 100 * (taus - tvec) / tvec
         check = {"knobs": sbest["knobs"], "params": {k: fin[k] for k in SHEAR_FROM_HEAP},
                  "tau_Pa": taus.tolist(), "err_pct": err.tolist(), "stage": "shear_check",

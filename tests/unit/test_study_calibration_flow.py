@@ -246,3 +246,19 @@ def test_frozen_shear_corners_barely_reach_the_tolerance(load_script, frozen, re
     assert r["max_err_pct"] == pytest.approx(reach_pct, abs=0.05)
     # the pattern of a concave envelope: the middle stress high, the outer two low
     assert r["errors_pct"][1] > 0 and r["errors_pct"][2] < 0
+
+
+def test_shear_rounds_fill_the_idle_core_with_a_second_seed_at_50_kpa(study, load_script):
+    # -j 2: a round's 3 runs leave a core idle in their second batch; profile "shear_fill_idle"
+    # runs seed 2 at 50 kPa there, and the 50 kPa strength is the mean of both seeds
+    mod, calls, out = study
+    assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "j2", "-j", "2"]) == 0
+    sizes = {c[1]: c[2] for c in calls}
+    assert sizes["shear_v0"] == 4 and sizes["shear_check"] == 4 and sizes["shear_f"] == 12
+    assert mod.idle_fill([50e3, 100e3, 150e3], 3, 2, [1]) == [(50e3, 2)]
+    assert mod.idle_fill([50e3, 100e3, 150e3], 6, 2, [1, 2]) == []
+    rows = mod.shear_rows({"seed": 1}, {}, [50e3, 100e3], "v0_t", extra=[(50e3, 2)])
+    assert [r["description"] for r in rows] == ["v0_t_50k", "v0_t_100k", "v0_t_s2_50k"]
+    df = pd.DataFrame({"description": [r["description"] for r in rows],
+                       "r.tau_strength_Pa": [50.0, 80.0, 60.0]})
+    assert mod.shear_taus(df, [50e3, 100e3], {50e3: 2, 100e3: 1}).tolist() == [55.0, 80.0]
