@@ -1,9 +1,12 @@
 """scripts/study_tillage.py's report on the frozen standard study of 2026-12-15 (data/tillage/):
 the main effects are set beside the seed's signs, with those that differ or are not significant
-named, and the power band is checked."""
+named, and the power band is checked; the frozen 105 kPa study's verification against the
+model's prediction interval."""
 import json
 import shutil
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 FROZEN = ROOT / "data" / "tillage" / "standard_study_2026-12-15"
@@ -40,3 +43,32 @@ def test_report_sets_the_verification_beside_the_prediction_interval(tmp_path, l
     text = (tmp_path / "report.md").read_text()
     assert "| PC | 7.200 | 4.000 .. 10.400 | 12.000 | 0.500 | 3 | 66.7 | **no** |" in text
     assert "| M | 93.500 | 88.000 .. 99.000 | 92.000 | 2.000 | 3 | 1.6 | yes |" in text
+
+
+def test_frozen_b105_verification_falls_outside_the_pc_prediction_interval(load_script):
+    # the study at the calibrated 105 kPa bonds (data/tillage/standard_study_2026-12-17_b105,
+    # docs/tillage.md "Fourth run"): refit from its frozen records, the reduced PC model is
+    # linear and puts the optimum corner (Ln 0, 240 r/min, 0.6 m/s) at 7.2 kW; the 3 frozen
+    # verification runs there read 15.2 / 8.7 / 9.6 kW, outside the model's 95 % PI for their
+    # mean, while M (a constant) passes
+    import pandas as pd
+    from paddydem import rsmstudy
+    mod = load_script("study_tillage")
+    b105 = ROOT / "data" / "tillage" / "standard_study_2026-12-17_b105"
+    data = rsmstudy.load(b105, mod.RESPONSES)
+    summary, fits = rsmstudy.analyse(data, mod.FACTORS, mod.RESPONSES)
+    frozen = json.loads((b105 / "summary.json").read_text())
+    x0 = [frozen["optimum"]["coded"][f.symbol] for f in mod.FACTORS]
+    assert x0 == [-1.0, -1.0, -1.0]
+    ver = pd.read_csv(b105 / "verify" / "responses.csv")
+    for r in mod.RESPONSES:
+        vals = ver[r.column].astype(float)
+        c = fits[r.name].confirmation(x0, n=len(vals))
+        fv = frozen["verification"][r.name]
+        assert c["pi_low"] == pytest.approx(fv["pi95_low"], rel=1e-9)
+        assert c["pi_high"] == pytest.approx(fv["pi95_high"], rel=1e-9)
+        assert vals.mean() == pytest.approx(fv["mean"], rel=1e-12)
+        assert fv["inside_pi95"] == (c["pi_low"] <= vals.mean() <= c["pi_high"])
+    assert frozen["verification"]["PC"]["inside_pi95"] is False
+    assert frozen["verification"]["PC"]["mean"] > frozen["verification"]["PC"]["pi95_high"]
+    assert frozen["verification"]["M"]["inside_pi95"] is True
