@@ -190,10 +190,10 @@ def stage_sa(study, facs, keep, pb, base, prof, target, jobs, centre_seeds=None)
     sym = {f.symbol: f for f in facs}
     coefs = {e["symbol"]: e["coef"] for e in pb["effects"] if e["symbol"] in keep}
     centre = float(np.mean(pb["angles"]))
-    kf0 = [sym[s] for s in keep]
+    kf = [sym[s] for s in keep]
     centre_run = None
     if centre_seeds:
-        row0 = dict(base, **clip_params({f.name: f.centre for f in kf0}))
+        row0 = dict(base, **clip_params({f.name: f.centre for f in kf}))
         stat, angles, _ = verify(study, "sa_centre", row0, centre_seeds, jobs)
         centre = stat["mean"]
         centre_run = {"seeds": list(centre_seeds), "angles": angles, "mean": centre}
@@ -202,7 +202,6 @@ def stage_sa(study, facs, keep, pb, base, prof, target, jobs, centre_seeds=None)
     maximise = centre < target
     key = max(coefs, key=lambda s: abs(coefs[s]))
     step = 0.5 * abs(sym[key].half_range)
-    kf = [sym[s] for s in keep]
     path = designs.steepest_ascent({s: coefs[s] for s in keep}, kf, key, step,
                                    n_steps=prof["sa_steps"], maximise=maximise)
     rows = []
