@@ -1,0 +1,117 @@
+"""Freeze a finished (or cut-off) calibration study into data/ (git-tracked).
+
+    PYTHONPATH=lib /usr/bin/python3 scripts/freeze_calibration.py STUDY DEST [--out OUT_ROOT]
+
+``STUDY``: the study name (``out/<STUDY>/summary.json``, e.g. ``calib_standard_a26``); ``OUT_ROOT``
+the output root it ran in (default ``paths.OUT``, i.e. ``$PADDYDEM_OUT`` or ``out/``). Writes to
+``DEST`` (refused if it exists: nothing is overwritten):
+
+* ``summary.json``, ``pb_anova.md``, ``bbd_anova.md`` and the PNG figures of the study;
+* one ``<stage>_responses.csv`` per stage group -- ``pb``, ``shear``, ``sa``, ``bbd``, ``verify``
+  -- with every run's parameters, results and provenance (``batch.collect``'s columns) and a
+  first column ``stage``: the sub-study, without the study's prefix (``pb``, ``shear_f``,
+  ``shear_v0``, ``sa_centre``, ``verify3``, ``shear_check``, ...).
+
+Stages shared by the studies of a profile (the PB; the shear with ``shear_pins_first``) live in
+``calib_<profile>_*`` and are frozen with each study that used them.
+"""
+import argparse
+import json
+import shutil
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "lib"))
+
+import pandas as pd           # noqa: E402
+
+from paddydem import paths    # noqa: E402
+
+#: stage group -> pattern of the sub-study's stage name (after "<study>_" or "calib_<profile>_")
+GROUPS = {"pb": r"pb", "shear": r"shear_(f|v\d+|check)", "sa": r"sa(_centre)?", "bbd": r"bbd",
+          "verify": r"(verify|joint)\d+|shear_joint"}
+#: the stages shared by the studies of a profile (calib_<profile>_<stage>)
+SHARED = r"pb|shear_(f|v\d+)"
+FILES = ("summary.json", "pb_anova.md", "bbd_anova.md")
+
+
+def stage_dirs(out_root, study, profile):
+    """{group: [(stage name, sub-study dir)]} of the study's sub-studies and the shared ones of
+    its profile, each in name order.
+
+    >>> import tempfile, os
+    >>> root = Path(tempfile.mkdtemp())
+    >>> for n in ["calib_standard_pb", "calib_standard_shear_f", "calib_standard_a28_sa",
+    ...           "calib_standard_a26_sa", "calib_standard_a26_sa_centre", "calib_standard_a26_verify0",
+    ...           "calib_standard_a26_shear_check", "calib_standard_a26"]:
+    ...     os.mkdir(root / n)
+    >>> {g: [s for s, _ in v] for g, v in stage_dirs(root, "calib_standard_a26", "standard").items()}
+    {'pb': ['pb'], 'shear': ['shear_check', 'shear_f'], 'sa': ['sa', 'sa_centre'], 'bbd': [], 'verify': ['verify0']}
+    """
+    import re
+    found = {g: [] for g in GROUPS}
+    for d in sorted(Path(out_root).iterdir()):
+        if not d.is_dir():
+            continue
+        if d.name.startswith(f"{study}_"):
+            stage = d.name[len(study) + 1:]
+        elif d.name.startswith(f"calib_{profile}_"):
+            stage = d.name[len(f"calib_{profile}_"):]
+            if not re.fullmatch(SHARED, stage):
+                continue          # another study of the profile (calib_standard_a28_sa, ...)
+        else:
+            continue
+        for g, pat in GROUPS.items():
+            if re.fullmatch(pat, stage):
+                found[g].append((stage, d))
+                break
+    return found
+
+
+def freeze(out_root, study, dest):
+    out_root, dest = Path(out_root), Path(dest)
+    src = out_root / study
+    summary = src / "summary.json"
+    if not summary.is_file():
+        raise SystemExit(f"error: {summary}: no such file (is {study!r} a study in {out_root}?)")
+    if dest.exists():
+        raise SystemExit(f"error: {dest}: exists; freeze into a new folder")
+    profile = json.loads(summary.read_text())["profile"]
+    groups = stage_dirs(out_root, study, profile)
+    tmp = dest.with_name(dest.name + ".tmp")
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    tmp.mkdir(parents=True)
+    written = []
+    for g, dirs in groups.items():
+        frames = []
+        for stage, d in dirs:
+            f = d / "responses.csv"
+            if f.is_file():
+                x = pd.read_csv(f)
+                x.insert(0, "stage", stage)
+                frames.append(x)
+        if frames:
+            pd.concat(frames, ignore_index=True).to_csv(tmp / f"{g}_responses.csv", index=False)
+            written.append(f"{g}_responses.csv ({sum(len(x) for x in frames)} runs)")
+    for name in FILES + tuple(p.name for p in sorted(src.glob("*.png"))):
+        if (src / name).is_file():
+            shutil.copy2(src / name, tmp / name)
+            written.append(name)
+    tmp.rename(dest)              # all or nothing: no half-written freeze
+    return written
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("study")
+    ap.add_argument("dest")
+    ap.add_argument("--out", default=None, help="output root the study ran in (default: paths.OUT)")
+    a = ap.parse_args(argv)
+    written = freeze(a.out or paths.OUT, a.study, a.dest)
+    print(f"[freeze] {a.study} -> {a.dest}: " + ", ".join(written))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
