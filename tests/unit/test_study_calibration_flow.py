@@ -225,7 +225,8 @@ def test_shear_rule_is_checked(study):
 
 
 @pytest.mark.parametrize("frozen, reach_pct", [("standard_2026-12-17b_a26_shear_first", 2.26),
-                                               ("standard_2026-12-17b_a28_shear_first", 3.59)])
+                                               ("standard_2026-12-17b_a28_shear_first", 3.59),
+                                               ("standard_2026-12-17d_a26_pins_first", 3.56)])
 def test_frozen_shear_corners_barely_reach_the_tolerance(load_script, frozen, reach_pct):
     # the documented reach of the frozen studies' shear factorials (docs/calibration.md): the
     # corners' bilinear model in (log young_scale, friction) cannot meet all three stresses
@@ -262,3 +263,21 @@ def test_shear_rounds_fill_the_idle_core_with_a_second_seed_at_50_kpa(study, loa
     df = pd.DataFrame({"description": [r["description"] for r in rows],
                        "r.tau_strength_Pa": [50.0, 80.0, 60.0]})
     assert mod.shear_taus(df, [50e3, 100e3], {50e3: 2, 100e3: 1}).tolist() == [55.0, 80.0]
+
+
+def test_frozen_pins_first_study_pools_its_rounds_as_recorded(load_script):
+    # data/calibration/standard_2026-12-17d_a26_pins_first: the 7 verification rounds on
+    # rolling_ss pooled on one line (28 heaps) give the summary's numbers again, from the rounds'
+    # own angles: the reversed slope the refinement wandered on, and the chosen point at -2.4 %
+    mod = load_script("study_calibration")
+    s = json.loads((paths.DATA / "calibration" / "standard_2026-12-17d_a26_pins_first" /
+                    "summary.json").read_text())
+    v = s["verification"]
+    p = mod.pool_rounds(v["rounds"], v["best"], s["target_angle_deg"])
+    assert p["n_runs"] == 28 and p["knob"] == "rolling_ss"
+    for k in ("slope", "x_target", "mean_at_best", "ci95_at_best", "error_pct_at_best"):
+        assert p[k] == pytest.approx(v["pooled"][k], rel=1e-9)
+    assert p["slope"] < 0 and "+ 1.67*C" in s["bbd"]["equation_coded"]     # the BBD said +
+    # the shear pinned the modulus and friction, and every angle stage ran at them
+    assert s["shear"]["order"] == "first"
+    assert v["best"]["params"]["young_scale"] == s["shear"]["best"]["knobs"]["young_scale"]
