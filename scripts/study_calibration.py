@@ -343,6 +343,17 @@ def verify(study, stage, params, seeds, jobs):
     return calibration.seed_summary(angles), angles, df
 
 
+def round_seeds(seeds, visit):
+    """The seeds of the ``visit``-th verification of one point (0: the profile's own): each
+    later visit the next block of as many seeds.
+
+    >>> round_seeds([1, 2, 3, 4], 0), round_seeds([1, 2, 3, 4], 2)
+    ([1, 2, 3, 4], [9, 10, 11, 12])
+    """
+    width = max(seeds) - min(seeds) + 1
+    return [int(s) + visit * width for s in seeds]
+
+
 def refine_angle(study, stage, params, knobs, report, target, prof, rounds_max, jobs,
                  first_may_fail=True):
     """Verify ``params`` over the profile's seeds; while the seed mean misses the target by more
@@ -367,11 +378,17 @@ def refine_angle(study, stage, params, knobs, report, target, prof, rounds_max, 
     rule = prof.get("refine_rule", "bracket")
     if rule not in ("pooled", "bracket"):
         raise ValueError(f"profile: refine_rule {rule!r} is not 'pooled' or 'bracket'")
+    visits = {}          # parameter tag -> rounds run there so far
     for rnd in range(rounds_max + 1):
+        # a point verified again (a step clipped back onto it) gets the next seeds: one seed
+        # gives the same heap every time, so the same seeds again would add nothing (the 28 deg
+        # study of 2026-12-17 d re-ran round 0's four heaps as its round 2)
+        seeds = round_seeds(prof["verify_seeds"], visits.get(_tag(params), 0))
+        visits[_tag(params)] = visits.get(_tag(params), 0) + 1
         entry = {"params": {key: params[key] for key in report}, "tag": _tag(params),
-                 "stage": f"{stage}{rnd}"}
+                 "stage": f"{stage}{rnd}", "seeds": seeds}
         try:
-            stat, angles, _ = verify(study, f"{stage}{rnd}", params, prof["verify_seeds"], jobs)
+            stat, angles, _ = verify(study, f"{stage}{rnd}", params, seeds, jobs)
         except AllRunsFailed as exc:
             if rnd == 0 and not first_may_fail:
                 raise
@@ -813,7 +830,7 @@ def main(argv=None):
             f"{pooled['x_target_se']:.2g} (se) meets the target; at the best round the line gives "
             f"{pooled['mean_at_best']:.2f} +- {pooled['ci95_at_best']:.2f} deg "
             f"({pooled['error_pct_at_best']:+.2f} %)")
-    heap_png(study, best, prof["verify_seeds"][0], out_dir / "heap.png")
+    heap_png(study, best, best.get("seeds", prof["verify_seeds"])[0], out_dir / "heap.png")
     save_summary()
     if not args.skip_shear:
         # 7. the shear once more at the final values: the refinement moved the angle's knobs

@@ -281,3 +281,28 @@ def test_frozen_pins_first_study_pools_its_rounds_as_recorded(load_script):
     # the shear pinned the modulus and friction, and every angle stage ran at them
     assert s["shear"]["order"] == "first"
     assert v["best"]["params"]["young_scale"] == s["shear"]["best"]["knobs"]["young_scale"]
+
+
+def test_a_point_verified_again_gets_new_seeds(study, monkeypatch):
+    # a step clipped back onto a point already verified (the 28 deg study of 2026-12-17 d, round
+    # 2 = round 0) runs it on the next block of seeds: the same seeds would give the same heaps
+    mod, calls, out = study
+    seen = []
+
+    def back_and_forth(xs, ys, target, slope, x_last, max_step):
+        seen.append(x_last)
+        return 1.0 if x_last != 1.0 else 2.0      # 1.0 -> 2.0 -> 1.0 -> 2.0 ...
+    monkeypatch.setattr(mod.calibration, "next_pooled_step", back_and_forth)
+    prof = json.loads((paths.DATA / "calibration" / "profiles.json").read_text())["standard"]
+    prof = dict(prof, angle_tolerance_pct=0.0)       # never reached: every round runs
+    knobs = [("surface_energy", 2.0, 1.0)]
+    params = dict(prof["repose"], surface_energy=1.0, rolling_ss=0.2, rolling_sw=0.08,
+                  friction_ss=0.6, young_scale=3.0)
+    rounds, best = mod.refine_angle("rs", "verify", params, knobs, ["surface_energy"], 40.0, prof,
+                                    4, 1)
+    assert [r["params"]["surface_energy"] for r in rounds] == [1.0, 2.0, 1.0, 2.0, 1.0]
+    assert [r["seeds"] for r in rounds] == [[1, 2, 3, 4], [1, 2, 3, 4], [5, 6, 7, 8],
+                                            [5, 6, 7, 8], [9, 10, 11, 12]]
+    # the angles differ between visits (the fake's seed jag), as new heaps would
+    assert rounds[0]["angles"] != rounds[2]["angles"]
+    assert mod.round_seeds([11, 12, 13], 1) == [14, 15, 16]
