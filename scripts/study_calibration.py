@@ -444,7 +444,14 @@ def pool_rounds(rounds, best, target):
     rounds that differ from the best round in one knob only, the knob value where the line meets
     the target, and the line's mean angle at the best round with its 95 % CI (tighter than the
     round's own: it rests on all those heaps). None with fewer than two such rounds."""
-    ok = [r for r in rounds if "angles" in r]
+    ok, seen = [], set()
+    for r in rounds:
+        # a round that re-ran a point on the same seeds (before round_seeds) holds the same
+        # heaps again: counted once, or the line's CI would claim heaps it does not have
+        key = (r.get("tag"), tuple(r.get("seeds") or ()), tuple(r.get("angles") or ()))
+        if "angles" in r and key not in seen:
+            seen.add(key)
+            ok.append(r)
     moved = {k for r in ok for k in r["params"] if r["params"][k] != best["params"][k]}
     if len(ok) < 2 or not moved:
         return None

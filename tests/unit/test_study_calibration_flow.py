@@ -306,3 +306,22 @@ def test_a_point_verified_again_gets_new_seeds(study, monkeypatch):
     # the angles differ between visits (the fake's seed jag), as new heaps would
     assert rounds[0]["angles"] != rounds[2]["angles"]
     assert mod.round_seeds([11, 12, 13], 1) == [14, 15, 16]
+
+
+def test_pooling_counts_a_repeated_round_once(load_script):
+    # data/calibration/standard_2026-12-17d_a28_pins_first: round 2 re-ran round 0's point on
+    # the same seeds (before round_seeds), so its 4 heaps are round 0's again; the driver's
+    # pooled line counted 28 heaps, the distinct ones are 24
+    mod = load_script("study_calibration")
+    s = json.loads((paths.DATA / "calibration" / "standard_2026-12-17d_a28_pins_first" /
+                    "summary.json").read_text())
+    v = s["verification"]
+    assert v["rounds"][2]["angles"] == v["rounds"][0]["angles"]
+    assert v["pooled"]["n_runs"] == 28
+    p = mod.pool_rounds(v["rounds"], v["best"], s["target_angle_deg"])
+    assert p["n_runs"] == 24
+    # the 24 heaps: the line at the best round 28.34 +- 0.77 deg (+1.21 %; the driver's 28
+    # said 28.56, +1.99 %), the target at surface energy 3.54 +- 0.19 (se)
+    assert p["mean_at_best"] == pytest.approx(28.339, abs=0.001)
+    assert p["error_pct_at_best"] == pytest.approx(1.21, abs=0.01)
+    assert p["x_target"] == pytest.approx(3.535, abs=0.001)
