@@ -325,3 +325,33 @@ def test_pooling_counts_a_repeated_round_once(load_script):
     assert p["mean_at_best"] == pytest.approx(28.339, abs=0.001)
     assert p["error_pct_at_best"] == pytest.approx(1.21, abs=0.01)
     assert p["x_target"] == pytest.approx(3.535, abs=0.001)
+
+
+def _paired_slope(df, col):
+    # slope of the strength [kPa] in one knob with an intercept per seed, and its standard error
+    import numpy as np
+    X = np.column_stack([df[col], (df["p.seed"] == df["p.seed"].max()).astype(float),
+                         np.ones(len(df))])
+    y = df["r.tau_strength_Pa"].to_numpy() / 1e3
+    b = np.linalg.lstsq(X, y, rcond=None)[0]
+    r = y - X @ b
+    cov = (r @ r) / (len(y) - 3) * np.linalg.inv(X.T @ X)
+    return b[0], math.sqrt(cov[0, 0])
+
+
+def test_frozen_shear_sensitivities_rolling_moves_the_strength_surface_energy_does_not():
+    # data/calibration/shear_{surface_energy,rolling}_standard_2026-12-17d: at the pins-first
+    # shear point, surface energy (1.5-4.5 J/m2) leaves the strength alone while soil-soil
+    # rolling (0.15-0.25) raises it at every stress: the angle's rolling, not its surface
+    # energy, is what moved the studies' shear checks (docs/calibration.md)
+    root = paths.DATA / "calibration"
+    se = pd.read_csv(root / "shear_surface_energy_standard_2026-12-17d" / "responses.csv")
+    rl = pd.read_csv(root / "shear_rolling_standard_2026-12-17d" / "responses.csv")
+    assert len(se) == len(rl) == 18 and (se["status"] == "ok").all() and (rl["status"] == "ok").all()
+    for s in (50e3, 100e3, 150e3):
+        b_se, e_se = _paired_slope(se[se["p.normal_stress"] == s], "p.surface_energy")
+        b_rl, e_rl = _paired_slope(rl[rl["p.normal_stress"] == s], "p.rolling_ss")
+        assert abs(b_se) < 2 * e_se + 0.3           # [kPa per J/m2]: nothing
+        assert b_rl > 2 * e_rl and b_rl > 30         # [kPa per unit rolling]
+    b50, _ = _paired_slope(se[se["p.normal_stress"] == 50e3], "p.surface_energy")
+    assert b50 == pytest.approx(0.10, abs=0.01)
