@@ -841,7 +841,8 @@ def main(argv=None):
     save_summary()
     if not args.skip_shear:
         # 7. the shear once more at the final values: the refinement moved the angle's knobs
-        # (surface energy adds cohesion to the shear too)
+        # (rolling friction strengthens the shear: +50-77 kPa per unit; surface energy, measured
+        # the same way, does not: docs/calibration.md)
         fin = dict(shear_base, **sbest["knobs"])
         fin.update({k: v for k, v in best["params"].items() if k in SHEAR_FROM_HEAP})
         fin = clip_params(fin, "shear")
