@@ -26,7 +26,8 @@ def angle_of(p):
 
 def tau_of(p):
     # [Pa] Mohr-Coulomb line: the soil modulus (by its log) sets most of the slope, friction
-    # the intercept and some slope; surface energy adds a little (as the scenes measured)
+    # the intercept and some slope; surface energy adds a little (made up: at the pins-first shear
+    # point the scenes measured no effect, docs/calibration.md)
     tan_phi = 0.1 + 0.2 * math.log(p.get("young_scale", 1.0)) + 0.1 * p["friction_ss"]
     cohesion = 5e3 + 25e3 * p["friction_ss"] + 1e3 * p.get("surface_energy", 0.0)
     return cohesion + p["normal_stress"] * tan_phi
