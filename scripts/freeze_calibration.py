@@ -25,7 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "lib"))
 
 import pandas as pd           # noqa: E402
 
-from paddydem import paths    # noqa: E402
+from paddydem import paths, records    # noqa: E402
 
 #: stage group -> pattern of the sub-study's stage name (after "<study>_" or "calib_<profile>_")
 GROUPS = {"pb": r"pb", "shear": r"shear_(f|v\d+|check)", "sa": r"sa(_centre)?", "bbd": r"bbd",
@@ -74,14 +74,16 @@ def freeze(out_root, study, dest):
     summary = src / "summary.json"
     if not summary.is_file():
         raise SystemExit(f"error: {summary}: no such file (is {study!r} a study in {out_root}?)")
-    if dest.exists():
-        raise SystemExit(f"error: {dest}: exists; freeze into a new folder")
     profile = json.loads(summary.read_text())["profile"]
     groups = stage_dirs(out_root, study, profile)
-    tmp = dest.with_name(dest.name + ".tmp")
-    if tmp.exists():
-        shutil.rmtree(tmp)
-    tmp.mkdir(parents=True)
+    try:
+        with records.new_dir_whole(dest) as tmp:    # all or nothing: no half-written freeze
+            return _write(src, groups, tmp)
+    except FileExistsError as exc:
+        raise SystemExit(f"error: {exc}") from None
+
+
+def _write(src, groups, tmp):
     written = []
     for g, dirs in groups.items():
         frames = []
@@ -98,7 +100,6 @@ def freeze(out_root, study, dest):
         if (src / name).is_file():
             shutil.copy2(src / name, tmp / name)
             written.append(name)
-    tmp.rename(dest)              # all or nothing: no half-written freeze
     return written
 
 

@@ -27,27 +27,21 @@ def freeze(study_dir, dest, with_records=False):
     study_dir, dest = Path(study_dir), Path(dest)
     if not study_dir.is_dir():
         raise FileNotFoundError(f"{study_dir}: no such study folder")
-    if dest.exists():
-        raise FileExistsError(f"{dest}: exists; freezing never overwrites (choose another name)")
-    tmp = dest.with_name(f".{dest.name}.partial")
-    if tmp.exists():
-        shutil.rmtree(tmp)
-    tmp.mkdir(parents=True)
     copied = []
-    for name in list(TABLES) + sorted(p.name for p in study_dir.glob("anova_*.md")):
-        src = study_dir / name
-        if src.is_file():
-            shutil.copy2(src, tmp / name)
-            copied.append(name)
-    if with_records:
-        for run in sorted((study_dir / "runs").glob("*")):
-            if run.name.startswith(".") or records.read_record(run) is None:
-                continue        # unfinished (no record) or superseded attempts stay behind
-            (tmp / "runs" / run.name).mkdir(parents=True)
-            shutil.copy2(run / records.RECORD, tmp / "runs" / run.name / records.RECORD)
-            copied.append(f"runs/{run.name}/{records.RECORD}")
-    (tmp / "MANIFEST").write_text(f"frozen from {study_dir}\n" + "\n".join(copied) + "\n")
-    tmp.rename(dest)        # the freeze appears whole or not at all
+    with records.new_dir_whole(dest) as tmp:        # the freeze appears whole or not at all
+        for name in list(TABLES) + sorted(p.name for p in study_dir.glob("anova_*.md")):
+            src = study_dir / name
+            if src.is_file():
+                shutil.copy2(src, tmp / name)
+                copied.append(name)
+        if with_records:
+            for run in sorted((study_dir / "runs").glob("*")):
+                if run.name.startswith(".") or records.read_record(run) is None:
+                    continue        # unfinished (no record) or superseded attempts stay behind
+                (tmp / "runs" / run.name).mkdir(parents=True)
+                shutil.copy2(run / records.RECORD, tmp / "runs" / run.name / records.RECORD)
+                copied.append(f"runs/{run.name}/{records.RECORD}")
+        (tmp / "MANIFEST").write_text(f"frozen from {study_dir}\n" + "\n".join(copied) + "\n")
     return copied
 
 

@@ -383,9 +383,10 @@ def refine_angle(study, stage, params, knobs, report, target, prof, rounds_max, 
         # a point verified again (a step clipped back onto it) gets the next seeds: one seed
         # gives the same heap every time, so the same seeds again would add nothing (the 28 deg
         # study of 2026-12-17 d re-ran round 0's four heaps as its round 2)
-        seeds = round_seeds(prof["verify_seeds"], visits.get(_tag(params), 0))
-        visits[_tag(params)] = visits.get(_tag(params), 0) + 1
-        entry = {"params": {key: params[key] for key in report}, "tag": _tag(params),
+        tag = _tag(params)
+        seeds = round_seeds(prof["verify_seeds"], visits.get(tag, 0))
+        visits[tag] = visits.get(tag, 0) + 1
+        entry = {"params": {key: params[key] for key in report}, "tag": tag,
                  "stage": f"{stage}{rnd}", "seeds": seeds}
         try:
             stat, angles, _ = verify(study, f"{stage}{rnd}", params, seeds, jobs)
@@ -480,14 +481,15 @@ def shear_rows(shear_base, knobs, sigmas, tag, seeds=None, extra=()):
     (descriptions ``<tag>_s<seed>_<kPa>k``), else on the base's seed (``<tag>_<kPa>k``).
     ``extra``: (stress [Pa], seed) pairs of further runs (``idle_fill``), named like the seeded
     rows, that ``shear_taus`` averages with the others at their stress."""
+    def seeded(s, seed):
+        return dict(shear_base, **knobs, seed=int(seed), normal_stress=float(s),
+                    description=f"{tag}_s{seed}_{int(s / 1e3)}k")
     if not seeds:
         rows = [dict(shear_base, **knobs, normal_stress=float(s),
                      description=f"{tag}_{int(s / 1e3)}k") for s in sigmas]
     else:
-        rows = [dict(shear_base, **knobs, seed=int(seed), normal_stress=float(s),
-                     description=f"{tag}_s{seed}_{int(s / 1e3)}k") for seed in seeds for s in sigmas]
-    return rows + [dict(shear_base, **knobs, seed=int(seed), normal_stress=float(s),
-                        description=f"{tag}_s{seed}_{int(s / 1e3)}k") for s, seed in extra]
+        rows = [seeded(s, seed) for seed in seeds for s in sigmas]
+    return rows + [seeded(s, seed) for s, seed in extra]
 
 
 def idle_fill(sigmas, n_runs, jobs, seeds_used):

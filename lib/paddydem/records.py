@@ -28,6 +28,7 @@ never a folder that looks finished. ``record.json`` fields:
 ``results``        scalar results of the run (names carry units, e.g. ``angle_deg``)
 ``files``          result files written beside the record
 """
+import contextlib
 import datetime as _dt
 import json
 import math
@@ -105,6 +106,23 @@ def write_json_atomic(path, data):
         fh.flush()
         os.fsync(fh.fileno())
     os.replace(tmp, path)
+
+
+@contextlib.contextmanager
+def new_dir_whole(dest):
+    """A new folder ``dest`` that appears whole or not at all (frozen studies): yields a hidden
+    ``.<name>.partial`` sibling to fill, renamed to ``dest`` when the block ends without error.
+    An existing ``dest`` is never overwritten (FileExistsError); a partial left by a crash is
+    removed first."""
+    dest = Path(dest)
+    if dest.exists():
+        raise FileExistsError(f"{dest}: exists; freezing never overwrites (choose another name)")
+    tmp = dest.with_name(f".{dest.name}.partial")
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    tmp.mkdir(parents=True)
+    yield tmp
+    tmp.rename(dest)
 
 
 def read_record(run_dir):
