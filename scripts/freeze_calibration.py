@@ -10,7 +10,8 @@ the output root it ran in (default ``paths.OUT``, i.e. ``$PADDYDEM_OUT`` or ``ou
 * one ``<stage>_responses.csv`` per stage group -- ``pb``, ``shear``, ``sa``, ``bbd``, ``verify``
   -- with every run's parameters, results and provenance (``batch.collect``'s columns) and a
   first column ``stage``: the sub-study, without the study's prefix (``pb``, ``shear_f``,
-  ``shear_v0``, ``sa_centre``, ``verify3``, ``shear_check``, ...).
+  ``shear_v0``, ``sa_centre``, ``verify3``, ``shear_check``; the coupling rounds'
+  ``shear_c1v0``, ``verify_c1r2``, ``shear_check_c1``, ...).
 
 Stages shared by the studies of a profile (the PB; the shear with ``shear_pins_first``) live in
 ``calib_<profile>_*`` and are frozen with each study that used them.
@@ -28,8 +29,8 @@ import pandas as pd           # noqa: E402
 from paddydem import paths, records    # noqa: E402
 
 #: stage group -> pattern of the sub-study's stage name (after "<study>_" or "calib_<profile>_")
-GROUPS = {"pb": r"pb", "shear": r"shear_(f|v\d+|check)", "sa": r"sa(_centre)?", "bbd": r"bbd",
-          "verify": r"(verify|joint)\d+|shear_joint"}
+GROUPS = {"pb": r"pb", "shear": r"shear_(f|v\d+|check|c\d+v\d+|check_c\d+)", "sa": r"sa(_centre)?",
+          "bbd": r"bbd", "verify": r"(verify|joint)\d+|verify_c\d+r\d+|shear_joint"}
 #: the stages shared by the studies of a profile (calib_<profile>_<stage>)
 SHARED = r"pb|shear_(f|v\d+)"
 FILES = ("summary.json", "pb_anova.md", "bbd_anova.md")
@@ -43,10 +44,12 @@ def stage_dirs(out_root, study, profile):
     >>> root = Path(tempfile.mkdtemp())
     >>> for n in ["calib_standard_pb", "calib_standard_shear_f", "calib_standard_a28_sa",
     ...           "calib_standard_a26_sa", "calib_standard_a26_sa_centre", "calib_standard_a26_verify0",
-    ...           "calib_standard_a26_shear_check", "calib_standard_a26"]:
+    ...           "calib_standard_a26_shear_check", "calib_standard_a26", "calib_standard_a26_shear_c1v0",
+    ...           "calib_standard_a26_verify_c1r0", "calib_standard_a26_shear_check_c1"]:
     ...     os.mkdir(root / n)
-    >>> {g: [s for s, _ in v] for g, v in stage_dirs(root, "calib_standard_a26", "standard").items()}
-    {'pb': ['pb'], 'shear': ['shear_check', 'shear_f'], 'sa': ['sa', 'sa_centre'], 'bbd': [], 'verify': ['verify0']}
+    >>> {g: [s for s, _ in v] for g, v in stage_dirs(root, "calib_standard_a26", "standard").items()}  # doctest: +NORMALIZE_WHITESPACE
+    {'pb': ['pb'], 'shear': ['shear_c1v0', 'shear_check', 'shear_check_c1', 'shear_f'],
+     'sa': ['sa', 'sa_centre'], 'bbd': [], 'verify': ['verify0', 'verify_c1r0']}
     """
     import re
     found = {g: [] for g in GROUPS}

@@ -38,6 +38,11 @@ targets ``data/targets/calibration_targets.json`` unless given on the command li
 7. The shear once more at the final values (``summary.json`` "shear_check"). So the shear pins
    the soil modulus and friction, the angle surface energy and the rolling frictions.
    ``--skip-shear``: stage 6 alone, at the optimum.
+8. Coupling rounds (profile ``coupling_rounds``), while the check misses its tolerance: the
+   shear again at the angle's final values (the check's miss corrects the corners' model;
+   ``<study>_shear_c<c>v<k>``), the angle again at the new modulus and friction, the knobs the
+   shear does not feel first (``shear_neutral``; ``_verify_c<c>r<k>``), the check again
+   (``_shear_check_c<c>``). ``summary.json`` "final" holds the end state, "coupling" each round.
 
 With ``shear_pins_first`` (standard and paper profiles since 2026-12-17 d) stage 5 runs right
 after stage 1, at the PB centres of the loose-soil values, as sub-studies ``calib_<profile>_shear_*``
@@ -536,7 +541,19 @@ def shear_point(study, stage, base, knobs, sigmas, tag, prof, jobs, seeds=None):
     return shear_taus(df, sigmas, n_each)
 
 
-def stage_shear(study, shear_base, prof, targets, jobs):
+def shear_model(study, shear_base, prof, targets, jobs):
+    """The shear's 2x2 factorial over the profile's two ``shear_knobs`` (sub-study
+    ``<study>_shear_f``) and its bilinear model of the strength per stress.
+
+    Returns a namespace: ``model(x)`` [Pa per stress] in the knobs' model coordinates ``x``
+    (the log of a knob in ``shear_knobs_log``), ``to_x(knobs)`` and ``knobs_at(x)`` between the
+    two, the box ``lo``/``hi`` (the factorial's: the model is a fit there, not beyond),
+    ``sigmas``, ``tvec`` (targets [Pa]), ``history`` (the corners), ``reach``
+    (``model_reach``), ``solve(x0, off)``: the knobs that bring ``model + off`` nearest the
+    targets (least squares on the relative errors, inside the box), and ``same(xa, xb)``: two
+    points within 1e-4 of the box."""
+    from types import SimpleNamespace
+    from scipy.optimize import least_squares
     sigmas = sorted(targets)
     tvec = np.array([targets[s] for s in sigmas])
     (k1, r1), (k2, r2) = list(prof["shear_knobs"].items())
@@ -552,6 +569,9 @@ def stage_shear(study, shear_base, prof, targets, jobs):
 
     def knobs_at(x):
         return clip_params({k1: back(k1, x[0]), k2: back(k2, x[1])}, "shear")
+
+    def to_x(knobs):
+        return np.array([fwd(k1, knobs[k1]), fwd(k2, knobs[k2])])
     pts = [(a, b) for a in r1 for b in r2]
     # the four corners in one sub-study: one batch keeps both cores busy (four batches of three
     # runs left a core idle in each)
@@ -569,6 +589,39 @@ def stage_shear(study, shear_base, prof, targets, jobs):
     P = np.array([[1, fwd(k1, a), fwd(k2, b), fwd(k1, a) * fwd(k2, b)] for a, b in pts])
     coef = np.linalg.lstsq(P, np.array(resp), rcond=None)[0]
     history = [{"knobs": {k1: a, k2: b}, "tau_Pa": t.tolist()} for (a, b), t in zip(pts, resp)]
+
+    def model(x):
+        a, b = x
+        return coef[0] + coef[1] * a + coef[2] * b + coef[3] * a * b
+    lo = [fwd(k1, min(r1)), fwd(k2, min(r2))]
+    hi = [fwd(k1, max(r1)), fwd(k2, max(r2))]
+
+    def solve(x0, off=0.0):
+        return least_squares(lambda y: (model(y) + off - tvec) / tvec, x0, bounds=(lo, hi)).x
+
+    def same(xa, xb):
+        # the same point to 1e-4 of the box: a solve that ends on a bound returns it to the 6th
+        # digit or so, and a run there would be the last one again (same seed) or a chance draw
+        return bool(np.all(np.abs(np.subtract(xa, xb)) <= 1e-4 * (np.array(hi) - np.array(lo))))
+    reach = model_reach(model, lo, hi, tvec)
+    reach["knobs"] = knobs_at(reach.pop("x"))
+    log(f"shear: the corners' model meets the targets at best within {reach['max_err_pct']:.2f} % "
+        f"(at {reach['knobs']})")
+    if reach["max_err_pct"] > prof["shear_tolerance_pct"]:
+        log(f"shear: no point of the knobs' box meets the {prof['shear_tolerance_pct']} % "
+            "tolerance in the model: the simulated strength's shape over the stresses is out of "
+            "these two knobs' reach")
+    return SimpleNamespace(model=model, to_x=to_x, knobs_at=knobs_at, lo=lo, hi=hi, solve=solve, same=same,
+                           sigmas=sigmas, tvec=tvec, history=history, reach=reach)
+
+
+def refine_shear(study, stage, shear_base, sm, prof, jobs, x, offs=(), history=None):
+    """Shear rounds (sub-studies ``<study>_<stage><k>``) at the knobs ``x`` of the model ``sm``
+    (``shear_model``), each one correcting the model by how far the rounds so far missed it
+    (profile ``shear_rule``), until every stress is within the tolerance or
+    ``shear_refine_rounds`` more rounds ran. ``offs``: misses [Pa per stress] measured before at
+    this ``shear_base`` (the coupling rounds start from the check's). Returns the best round
+    (its knobs, tau_Pa, err_pct, round, stage, tag); appends each round to ``history``."""
     # profile "shear_rule": both keep the corners' model and shift it by how far the rounds
     # missed it: "offset" (the studies frozen before 2026-12-17 c) by the last round's miss,
     # "mean_offset" by the mean miss of every round so far. One run per point scatters by
@@ -578,46 +631,125 @@ def stage_shear(study, shear_base, prof, targets, jobs):
     rule = prof.get("shear_rule", "offset")
     if rule not in ("offset", "mean_offset"):
         raise ValueError(f"profile: shear_rule {rule!r} is not 'offset' or 'mean_offset'")
-    offs = []
-
-    def model(x):
-        a, b = x
-        return coef[0] + coef[1] * a + coef[2] * b + coef[3] * a * b
-    from scipy.optimize import least_squares
-    # the knobs stay inside the factorial box: the model is a fit there, not beyond
-    lo = [fwd(k1, min(r1)), fwd(k2, min(r2))]
-    hi = [fwd(k1, max(r1)), fwd(k2, max(r2))]
-    x = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2])
-    x = least_squares(lambda x: (model(x) - tvec) / tvec, x, bounds=(lo, hi)).x
-    reach = model_reach(model, lo, hi, tvec)
-    reach["knobs"] = knobs_at(reach.pop("x"))
-    log(f"shear: the corners' model meets the targets at best within {reach['max_err_pct']:.2f} % "
-        f"(at {reach['knobs']})")
-    if reach["max_err_pct"] > prof["shear_tolerance_pct"]:
-        log(f"shear: no point of the knobs' box meets the {prof['shear_tolerance_pct']} % "
-            "tolerance in the model: the simulated strength's shape over the stresses is out of "
-            "these two knobs' reach")
+    offs = list(offs)
+    history = [] if history is None else history
     best = None
     for rnd in range(prof["shear_refine_rounds"] + 1):
-        knobs = knobs_at(x)
+        knobs = sm.knobs_at(x)
         vtag = f"v{rnd}_{_tag(dict(shear_base, **knobs))}"
-        taus = shear_point(study, f"shear_v{rnd}", shear_base, knobs, sigmas, vtag, prof, jobs)
-        err = 100 * (taus - tvec) / tvec
+        taus = shear_point(study, f"{stage}{rnd}", shear_base, knobs, sm.sigmas, vtag, prof, jobs)
+        err = 100 * (taus - sm.tvec) / sm.tvec
         history.append({"knobs": knobs, "tau_Pa": taus.tolist(), "err_pct": err.tolist()})
-        log(f"shear round {rnd}: {knobs} tau {np.round(taus / 1e3, 2)} kPa, err {np.round(err, 2)} %")
+        log(f"{stage} round {rnd}: {knobs} tau {np.round(taus / 1e3, 2)} kPa, err {np.round(err, 2)} %")
         if best is None or np.max(np.abs(err)) < np.max(np.abs(best["err_pct"])):
             best = {"knobs": knobs, "tau_Pa": taus.tolist(), "err_pct": err.tolist(),
-                    "round": rnd, "stage": f"shear_v{rnd}", "tag": vtag}
+                    "round": rnd, "stage": f"{stage}{rnd}", "tag": vtag}
         if np.max(np.abs(err)) <= prof["shear_tolerance_pct"]:
             break
         # correct the model by the observed offset (this round's, or the rounds' mean), re-solve
-        offs.append(taus - model(x))
+        offs.append(taus - sm.model(x))
         off = np.mean(offs, axis=0) if rule == "mean_offset" else offs[-1]
-        x = least_squares(lambda y: (model(y) + off - tvec) / tvec, x, bounds=(lo, hi)).x
-        if knobs_at(x) == knobs:
-            log("shear: the corrected model gives the same knobs again; stopping")
+        x = sm.solve(x, off)
+        if sm.same(x, sm.to_x(knobs)):
+            log(f"{stage}: the corrected model gives the same knobs again; stopping")
             break
-    return best, history, sigmas, tvec, reach
+    return best
+
+
+def stage_shear(study, shear_base, prof, targets, jobs):
+    """The shear stage: the corners' model (``shear_model``), then its rounds (``refine_shear``,
+    sub-studies ``<study>_shear_v<k>``) from the model's best point.
+    Returns (best round, history, sigmas, tvec, reach, model namespace)."""
+    sm = shear_model(study, shear_base, prof, targets, jobs)
+    x = np.array([(sm.lo[0] + sm.hi[0]) / 2, (sm.lo[1] + sm.hi[1]) / 2])
+    history = list(sm.history)
+    best = refine_shear(study, "shear_v", shear_base, sm, prof, jobs, sm.solve(x), history=history)
+    return best, history, sm.sigmas, sm.tvec, sm.reach, sm
+
+
+def shear_check(study, stage, shear_base, knobs, angle_params, sigmas, tvec, prof, jobs):
+    """The shear at the shear's ``knobs`` and the loose-soil values the angle chose
+    (``SHEAR_FROM_HEAP`` of ``angle_params``), as sub-study ``<study>_<stage>`` (profile
+    ``shear_check_seeds``, else the shear's seed). Returns (check, the point's full shear
+    parameters): check has knobs, params, tau_Pa, err_pct [%], stage, tag, reached."""
+    fin = dict(shear_base, **knobs)
+    fin.update({k: v for k, v in angle_params.items() if k in SHEAR_FROM_HEAP})
+    fin = clip_params(fin, "shear")
+    ftag = f"c_{_tag(fin)}"
+    taus = shear_point(study, stage, fin, {}, sigmas, ftag, prof, jobs, prof.get("shear_check_seeds"))
+    err = 100 * (taus - tvec) / tvec
+    return {"knobs": dict(knobs), "params": {k: fin[k] for k in SHEAR_FROM_HEAP},
+            "tau_Pa": taus.tolist(), "err_pct": err.tolist(), "stage": stage, "tag": ftag,
+            "reached": bool(np.max(np.abs(err)) <= prof["shear_tolerance_pct"])}, fin
+
+
+def coupling_rounds(study, prof, sm, fin, shear_base, check, knobs_now, full, best, angle_knobs,
+                    report, target, jobs, summary, save_summary):
+    """Close the loop between the two tests: while the shear check misses its tolerance, up to
+    profile ``coupling_rounds`` times,
+
+    a. the shear again at the angle's loose-soil values (``fin``): the check's miss corrects the
+       corners' model (it is the first round there), the knobs are solved again and run as
+       ``refine_shear`` rounds (sub-studies ``shear_c<c>v<k>``);
+    b. the angle again at the new modulus and friction (``refine_angle``, ``verify_c<c>r<k>``,
+       up to ``coupling_angle_rounds`` more rounds), the knobs the shear does not feel (profile
+       ``shear_neutral``, measured) first, so that the angle's corrections leave the shear be;
+    c. the check again (``shear_check_c<c>``).
+
+    A round stops the loop when the shear's rounds do not beat the check (its knobs stay) or the
+    model gives the same knobs again. Returns {"angle": best round, "shear_check",
+    "coupling_rounds": the rounds run, "loops": one entry per round}; also kept in
+    ``summary["coupling"]`` after every round."""
+    loops = []
+    summary["coupling"] = loops
+    neutral = set(prof.get("shear_neutral", []))
+    # stable sort: the shear-neutral knobs first, each group in the BBD's order (strongest first)
+    order = sorted(angle_knobs, key=lambda kv: kv[0] not in neutral)
+    for c in range(1, int(prof.get("coupling_rounds", 0)) + 1):
+        if check["reached"]:
+            break
+        x_now = sm.to_x(knobs_now)
+        off0 = np.array(check["tau_Pa"]) - sm.model(x_now)
+        x_new = sm.solve(x_now, off0)
+        entry = {"round": c, "from_check": check["stage"]}
+        if sm.same(x_new, x_now):
+            log(f"coupling {c}: the check's miss gives the same shear knobs; stopping")
+            loops.append(dict(entry, stopped="same knobs"))
+            break
+        hist = []
+        sb = refine_shear(study, f"shear_c{c}v", fin, sm, prof, jobs, x_new, offs=[off0],
+                          history=hist)
+        entry["shear"] = {"best": sb, "history": hist}
+        if np.max(np.abs(sb["err_pct"])) >= np.max(np.abs(check["err_pct"])):
+            # the check is a round of this shear too (same loose-soil values, same seed)
+            log(f"coupling {c}: no shear round beat the check; its knobs stay")
+            loops.append(dict(entry, stopped="check stays"))
+            break
+        knobs_now = dict(sb["knobs"])
+        pinned = {k: v for k, v in knobs_now.items() if k in prof["angle_shares"]}
+        start = dict(full, **pinned)
+        rounds, best_c = refine_angle(study, f"verify_c{c}r", start, order, report, target, prof,
+                                      int(prof.get("coupling_angle_rounds", prof["refine_rounds"])),
+                                      jobs)
+        entry["verification"] = {"pinned_by_shear": pinned, "angle_knobs": [k for k, *_ in order],
+                                 "rounds": rounds, "best": best_c}
+        if best_c is None:
+            log(f"coupling {c}: no heap formed at the new shear values; stopping")
+            loops.append(dict(entry, stopped="no heap"))
+            break
+        pooled = pool_rounds(rounds, best_c, target)
+        if pooled and pooled["x_target"] is not None:
+            entry["verification"]["pooled"] = pooled
+        best, full = best_c, dict(start, **best_c["params"])
+        check, fin = shear_check(study, f"shear_check_c{c}", shear_base, knobs_now, best["params"],
+                                 sm.sigmas, sm.tvec, prof, jobs)
+        entry["shear_check"] = check
+        loops.append(entry)
+        log(f"coupling {c}: angle {best['mean']:.2f} deg ({best['error_pct']:+.2f} %), shear check "
+            f"err {np.round(check['err_pct'], 2)} %")
+        save_summary()
+    return {"angle": best, "shear_check": check,
+            "coupling_rounds": sum(1 for e in loops if "shear_check" in e), "loops": loops}
 
 
 def model_reach(model, lo, hi, tvec, n=101):
@@ -770,7 +902,7 @@ def main(argv=None):
                                                     for k in SHEAR_FROM_HEAP})
         shear_done = stage_shear(f"calib_{args.profile}", clip_params(shear_base, "shear"), prof,
                                  shear_t, args.jobs)
-        sbest, hist, sigmas, tvec, reach = shear_done
+        sbest, hist, sigmas, tvec, reach, smodel = shear_done
         summary["shear"] = {"best": sbest, "history": hist, "model_reach": reach, "order": "first",
                             "reached": max(abs(e) for e in sbest["err_pct"]) <= prof["shear_tolerance_pct"]}
         pinned = {k: v for k, v in sbest["knobs"].items() if k in prof["angle_shares"]}
@@ -815,7 +947,7 @@ def main(argv=None):
         # soil-soil friction) change the heap: verifying the angle first and again after the
         # shear ran two noise-limited refinements (the study of 2026-12-17: 30 of its 58 min)
         shear_base = dict(prof["shear"], seed=1, **{k: params[k] for k in SHEAR_FROM_HEAP})
-        sbest, hist, sigmas, tvec, reach = stage_shear(study, clip_params(shear_base, "shear"),
+        sbest, hist, sigmas, tvec, reach, smodel = stage_shear(study, clip_params(shear_base, "shear"),
                                                        prof, shear_t, args.jobs)
         summary["shear"] = {"best": sbest, "history": hist, "model_reach": reach,
                             "reached": max(abs(e) for e in sbest["err_pct"]) <= prof["shear_tolerance_pct"]}
@@ -845,23 +977,32 @@ def main(argv=None):
         # 7. the shear once more at the final values: the refinement moved the angle's knobs
         # (rolling friction strengthens the shear: +50-77 kPa per unit; surface energy, measured
         # the same way, does not: docs/calibration.md)
-        fin = dict(shear_base, **sbest["knobs"])
-        fin.update({k: v for k, v in best["params"].items() if k in SHEAR_FROM_HEAP})
-        fin = clip_params(fin, "shear")
-        ftag = f"c_{_tag(fin)}"
-        check_seeds = prof.get("shear_check_seeds")
-        taus = shear_point(study, "shear_check", fin, {}, sigmas, ftag, prof, args.jobs, check_seeds)
-        err = 100 * (taus - tvec) / tvec
-        check = {"knobs": sbest["knobs"], "params": {k: fin[k] for k in SHEAR_FROM_HEAP},
-                 "tau_Pa": taus.tolist(), "err_pct": err.tolist(), "stage": "shear_check",
-                 "tag": ftag}
+        check, fin = shear_check(study, "shear_check", shear_base, sbest["knobs"], best["params"],
+                                 sigmas, tvec, prof, args.jobs)
+        summary["shear_check"] = check
+        summary["reached"] = bool(summary["verification"]["reached"] and check["reached"])
+        log(f"angle {best['mean']:.2f} deg ({best['error_pct']:+.2f} %), shear check "
+            f"{np.round(np.array(check['tau_Pa']) / 1e3, 2)} kPa, err {np.round(check['err_pct'], 2)} %")
+        save_summary()
+        # 8. coupling rounds (profile "coupling_rounds"): the shear again at the angle's final
+        # loose-soil values, then the angle at the shear's new modulus and friction, then the
+        # check. The 28 deg study of 2026-12-17 d pinned the shear at the PB centres' rolling
+        # friction 0.2; the angle then set 0.239, and the check rose from +1.2 / +4.6 / +0.9 to
+        # +6.1 / +9.2 / +1.2 %
+        full = {**params, **pinned, **best["params"]}
+        final = coupling_rounds(study, prof, smodel, fin, shear_base, check, sbest["knobs"], full,
+                                best, left or knobs[:1], list(dict.fromkeys(report + list(pinned))),
+                                target, args.jobs, summary, save_summary)
+        best, check = final["angle"], final["shear_check"]
+        summary["final"] = final
+        summary["reached"] = bool(abs(best["error_pct"]) <= prof["angle_tolerance_pct"]
+                                  and check["reached"])
         mc = shear_pngs(study, check, sigmas, tvec, out_dir)
-        summary["shear_check"] = dict(check, mohr_coulomb=mc, reached=bool(
-            max(abs(e) for e in err) <= prof["shear_tolerance_pct"]))
-        summary["reached"] = bool(summary["verification"]["reached"] and
-                                  summary["shear_check"]["reached"])
+        check["mohr_coulomb"] = mc
+        if final["coupling_rounds"]:
+            heap_png(study, best, best["seeds"][0], out_dir / "heap.png")
         log(f"final: angle {best['mean']:.2f} deg ({best['error_pct']:+.2f} %), shear "
-            f"{np.round(taus / 1e3, 2)} kPa, err {np.round(err, 2)} %")
+            f"{np.round(np.array(check['tau_Pa']) / 1e3, 2)} kPa, err {np.round(check['err_pct'], 2)} %")
     save_summary()
     log(f"summary -> {out_dir / 'summary.json'}")
     return 0

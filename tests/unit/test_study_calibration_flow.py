@@ -24,13 +24,18 @@ def angle_of(p):
             - 3.0 * p["friction_ss"] - 0.5 * math.log(p.get("young_scale", 1.0)) + jag)
 
 
+#: [Pa per unit of rolling_ss above the PB centre 0.2] a rolling term in the made-up strength;
+#: 0 in most tests (test_coupling_rounds_bring_the_shear_back sets it)
+ROLLING_GAIN = 0.0
+
+
 def tau_of(p):
     # [Pa] Mohr-Coulomb line: the soil modulus (by its log) sets most of the slope, friction
     # the intercept and some slope; surface energy adds a little (made up: at the pins-first shear
     # point the scenes measured no effect, docs/calibration.md)
     tan_phi = 0.1 + 0.2 * math.log(p.get("young_scale", 1.0)) + 0.1 * p["friction_ss"]
     cohesion = 5e3 + 25e3 * p["friction_ss"] + 1e3 * p.get("surface_energy", 0.0)
-    return cohesion + p["normal_stress"] * tan_phi
+    return cohesion + p["normal_stress"] * tan_phi + ROLLING_GAIN * (p.get("rolling_ss", 0.2) - 0.2)
 
 
 @pytest.fixture
@@ -106,6 +111,52 @@ def test_angle_and_shear_targets_reached_jointly(study):
     for r in s["steepest"]["path"]:
         for k, v in ver["pinned_by_shear"].items():
             assert r[k] == v
+
+
+def test_coupling_rounds_bring_the_shear_back(study, monkeypatch):
+    # the strength now rises with soil-soil rolling (as the scenes measured: +50-77 kPa per
+    # unit), and the shear ran at the PB centre 0.2: where the angle sets another rolling
+    # friction, the first check misses. The coupling rounds run the shear again at the angle's
+    # values, then the angle at the new modulus and friction, then the check
+    import sys
+    monkeypatch.setattr(sys.modules[__name__], "ROLLING_GAIN", 1e5)
+    mod, calls, out = study
+    assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "cpl"]) == 0
+    s = json.loads((out / "cpl" / "summary.json").read_text())
+    first = s["shear_check"]
+    rolling = s["verification"]["best"]["params"]["rolling_ss"]
+    assert abs(rolling - 0.2) > 0.01
+    assert not first["reached"], first
+    loops = s["coupling"]
+    assert loops and "shear_check" in loops[-1]
+    fin = s["final"]
+    assert fin["shear_check"] == loops[-1]["shear_check"]
+    assert max(map(abs, fin["shear_check"]["err_pct"])) < max(map(abs, first["err_pct"]))
+    assert fin["shear_check"]["reached"] and s["reached"], fin
+    assert abs(fin["angle"]["error_pct"]) <= s["verification"]["tolerance_pct"]
+    # the new knobs come from the check's miss, and the angle is verified at them
+    new = loops[0]["shear"]["best"]["knobs"]
+    assert new != s["shear"]["best"]["knobs"]
+    for k, v in new.items():
+        assert fin["angle"]["params"][k] == v
+    # the shear-neutral knob (surface energy) first
+    assert loops[0]["verification"]["angle_knobs"][0] == "surface_energy"
+    stages = [c[1] for c in calls]
+    i = stages.index("shear_check")
+    assert stages[i + 1:i + 3] == ["shear_c1v0", "verify_c1r0"]
+    assert stages[-1] == f"shear_check_c{len(loops)}"
+    # the shared shear stage is not run again: the coupling's shear is per study
+    assert {c[3] for c in calls if c[1].startswith("shear_c")} == {"cpl"}
+
+
+def test_no_coupling_round_without_a_shear_miss(study):
+    mod, calls, out = study
+    assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "nc"]) == 0
+    s = json.loads((out / "nc" / "summary.json").read_text())
+    assert s["shear_check"]["reached"] and s["coupling"] == []
+    assert s["final"]["coupling_rounds"] == 0
+    import re
+    assert not any(re.match(r"(shear_c|verify_c|shear_check_c)\d", c[1]) for c in calls)
 
 
 def test_the_older_order_runs_the_shear_after_the_box_behnken(study, monkeypatch):
