@@ -22,3 +22,12 @@ def test_help(name):
     proc = subprocess.run([sys.executable, str(ROOT / "scripts" / name), "--help"], capture_output=True,
                           text=True, timeout=60, env={"PYTHONPATH": str(ROOT / "lib"), "PATH": "/usr/bin:/bin"})
     assert proc.returncode == 0 and "usage" in proc.stdout.lower()
+
+
+@pytest.mark.parametrize("name", [p.stem for p in SCRIPTS if p.parent.name == "scripts"
+                                  and ">>>" in p.read_text()])
+def test_script_doctests(name, load_script):
+    # run_tests.sh collects the doctests of lib/ only; the plain-Python scripts' examples run here
+    import doctest
+    res = doctest.testmod(load_script(name), optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert res.attempted > 0 and res.failed == 0, res
