@@ -307,7 +307,9 @@ def test_shear_rounds_fill_the_idle_core_with_a_second_seed_at_50_kpa(study, loa
     mod, calls, out = study
     assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "j2", "-j", "2"]) == 0
     sizes = {c[1]: c[2] for c in calls}
-    assert sizes["shear_v0"] == 4 and sizes["shear_check"] == 4 and sizes["shear_f"] == 12
+    assert sizes["shear_v0"] == 4 and sizes["shear_f"] == 12
+    # the check on the profile's shear_check_seeds (2 x 3 runs: no core idle, nothing added)
+    assert sizes["shear_check"] == 6
     assert mod.idle_fill([50e3, 100e3, 150e3], 3, 2, [1]) == [(50e3, 2)]
     assert mod.idle_fill([50e3, 100e3, 150e3], 6, 2, [1, 2]) == []
     rows = mod.shear_rows({"seed": 1}, {}, [50e3, 100e3], "v0_t", extra=[(50e3, 2)])
