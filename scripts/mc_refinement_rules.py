@@ -1,6 +1,7 @@
 """Monte Carlo of the calibration's search rules on synthetic noisy responses (no YADE).
 
 Usage: /usr/bin/python3 scripts/mc_refinement_rules.py [--angle-studies N] [--shear-studies N]
+       [--coupling-studies N]
 
 Produces the numbers quoted in docs/calibration.md ("Refinement rule", "Shear rounds"):
 
@@ -17,6 +18,17 @@ Produces the numbers quoted in docs/calibration.md ("Refinement rule", "Shear ro
   sat 2-6 % below). Columns: ``median_true_max_err_pct`` / ``mean_true_max_err_pct``, the true
   largest error over the stresses [%] at the chosen round; ``at_box_edge``: share whose chosen
   knobs lie on the factorial's edge.
+* **coupling**: the shear stage as above (bilinear truth, mean_offset), then the angle sets
+  soil-soil rolling friction to 0.239 (the 28 deg study's BBD solution; the shear ran at 0.2)
+  and the check runs there on the profile's ``shear_check_seeds``; without (``coupling_rounds``
+  0) and with the study's own ``coupling_rounds``. The true strength adds the rolling slopes
+  measured at the shear point (``data/calibration/shear_rolling_standard_2026-12-17d``, per
+  stress); the synthetic heap: 28 deg at the start, 1.74 deg per J/m2 of surface energy (the
+  28 deg study's pooled line), -6.4 deg per unit soil-soil friction and +1.15 per unit
+  log(young_scale) (the PB screening and the pins-first centre), 1.5 deg scatter per heap.
+  Columns: ``median_true_max_err_pct``, ``share_within_3pct`` of the true shear error at the
+  final knobs, ``rms_true_angle_err_deg`` at the final angle, ``mean_heaps``,
+  ``mean_shear_runs`` spent after the first check.
 """
 import argparse
 import importlib.util
@@ -113,16 +125,101 @@ def shear_table(n, curvatures=(0.0, 0.3)):
     return rows
 
 
+def rolling_slopes(sigmas):
+    """[Pa per unit rolling_ss] per stress: the frozen one-knob shear runs' slope, a seed
+    intercept each (the README's +77 / +50 / +58 kPa per unit)."""
+    d = pd.read_csv(paths.DATA / "calibration" / "shear_rolling_standard_2026-12-17d" / "responses.csv")
+    out = []
+    for s in sigmas:
+        x = d[d["p.normal_stress"] == s]
+        xc = x["p.rolling_ss"] - x.groupby("p.seed")["p.rolling_ss"].transform("mean")
+        yc = x["r.tau_strength_Pa"] - x.groupby("p.seed")["r.tau_strength_Pa"].transform("mean")
+        out.append(float((xc * yc).sum() / (xc * xc).sum()))
+    return np.array(out)
+
+
+def coupling_table(n, rolling_final=0.239, target=28.0):
+    mod = load_study()
+    coef, targets = true_strength_model()
+    sigmas = sorted(targets)
+    tvec = np.array([targets[s] for s in sigmas])
+    gain = rolling_slopes(sigmas)
+    prof0 = json.loads((paths.DATA / "calibration" / "profiles.json").read_text())["standard"]
+    (k1, _), (k2, _) = list(prof0["shear_knobs"].items())
+
+    def truth(r):
+        la = math.log(r[k1])
+        return np.array([1, la, r[k2], la * r[k2]]) @ coef + gain * (r["rolling_ss"] - 0.2)
+    rows = []
+    for rounds in (0, prof0["coupling_rounds"]):
+        prof = dict(prof0, coupling_rounds=rounds)
+        errs, aerrs, heaps, sruns, within = [], [], [], [], 0
+        for i in range(n):
+            rng = random.Random(i)
+            count = {"repose": 0, "shear": 0}
+            ref = {}
+
+            def angle_true(r):
+                return (target + 1.74 * (r["surface_energy"] - ref["se"])
+                        - 6.4 * (r[k2] - ref["f"]) + 1.15 * math.log(r[k1] / ref["y"])
+                        + 30.0 * (r["rolling_ss"] - rolling_final))
+
+            def fake_run_rows(scene, study, stage, rows_, jobs):
+                out = []
+                for r in rows_:
+                    count[scene] += 1
+                    if scene == "repose":
+                        out.append({"description": r["description"],
+                                    "r.angle_deg": angle_true(r) + rng.gauss(0.0, 1.5)})
+                        continue
+                    j = sigmas.index(r["normal_stress"])
+                    tau = truth(r)[j] * (1 + rng.gauss(0.0, SHEAR_SCATTER[j]))
+                    out.append({"description": r["description"], "r.tau_strength_Pa": tau})
+                return pd.DataFrame(out)
+            mod.run_rows = fake_run_rows
+            base = {"seed": 1, "rolling_ss": 0.2, "surface_energy": 3.0, "restitution_ss": 0.4,
+                    "friction_ss": 0.6}
+            sb, hist, sig, tv, reach, sm = mod.stage_shear("mc", base, prof, targets, 1)
+            knobs = sb["knobs"]
+            # the angle's values: surface energy where the heap meets the target exactly
+            full = dict(base, **knobs, rolling_ss=rolling_final, surface_energy=3.5)
+            ref.update(se=3.5, f=knobs[k2], y=knobs[k1])
+            best = {"params": {k: full[k] for k in ("surface_energy", "rolling_ss", k1, k2)},
+                    "mean": target, "error_pct": 0.0, "seeds": [1]}
+            check, fin = mod.shear_check("mc", "shear_check", base, knobs, best["params"],
+                                         sig, tv, prof, 1)
+            count.update(repose=0, shear=0)
+            final = mod.coupling_rounds("mc", prof, sm, fin, base, check, knobs, full, best,
+                                        [("surface_energy", 1.74, 1.5)],
+                                        list(best["params"]), target, 1, {}, lambda: None)
+            r = dict(full, **final["angle"]["params"])
+            e = float(np.max(np.abs(100 * (truth(r) - tvec) / tvec)))
+            errs.append(e)
+            within += e <= prof["shear_tolerance_pct"]
+            aerrs.append(angle_true(r) - target)
+            heaps.append(count["repose"])
+            sruns.append(count["shear"])
+        rows.append({"coupling_rounds": rounds, "median_true_max_err_pct": float(np.median(errs)),
+                     "share_within_3pct": within / n,
+                     "rms_true_angle_err_deg": float(np.sqrt(np.mean(np.square(aerrs)))),
+                     "mean_heaps": float(np.mean(heaps)), "mean_shear_runs": float(np.mean(sruns))})
+    return rows
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--angle-studies", type=int, default=4000)
     ap.add_argument("--shear-studies", type=int, default=300)
+    ap.add_argument("--coupling-studies", type=int, default=200)
     args = ap.parse_args(argv)
     print(pd.DataFrame(angle_table(args.angle_studies)).to_string(index=False,
                                                                  float_format="%.3f"))
     print()
     print(pd.DataFrame(shear_table(args.shear_studies)).to_string(index=False,
                                                                  float_format="%.2f"))
+    print()
+    print(pd.DataFrame(coupling_table(args.coupling_studies)).to_string(index=False,
+                                                                       float_format="%.2f"))
 
 
 if __name__ == "__main__":
