@@ -68,6 +68,20 @@ def report(summary, out, profile):
                   f"{'' if v['sign'] == SEED_SIGNS[r.name][k] else ', DIFFERS'}"
                   f"{'' if v['p'] < 0.05 else ', not significant at 0.05'})"
                   for k, v in s["main_effects"].items()), ""]
+        pw = {k: v["power"] for k, v in s["main_effects"].items() if "power" in v}
+        if pw:
+            goal = next(iter(pw.values()))["goal"]
+            L += ["Power of this design for the seed's main effects (full quadratic, its residual sd "
+                  f"{full['stats']['std_dev']:.3g} {r.unit}; t test at 0.05): the chance that an effect of the "
+                  "seed's printed size shows at p < 0.05, and the repeats of the whole design that "
+                  f"reach {goal:.0%}.", "",
+                  "| effect | seed coefficient | our se | power | designs for " f"{goal:.0%} |",
+                  "|---|---|---|---|---|"]
+            for k, v in pw.items():
+                rep = v["replicates_for_goal"]
+                L.append(f"| {k} | {v['reference_coef']:+.4g} | {v['se']:.3g} | {v['power']:.2f} | "
+                         f"{'> 100' if rep is None else rep} |")
+            L.append("")
     if "optimum" in summary:
         o = summary["optimum"]
         su = seed_units(o["natural"])
@@ -161,7 +175,8 @@ def main(argv=None):
                             allow_missing=args.allow_missing, redo_stale=args.redo_stale)
         data = rsmstudy.load(out, RESPONSES)
         try:
-            summary, fits = rsmstudy.analyse(data, FACTORS, RESPONSES)
+            summary, fits = rsmstudy.analyse(data, FACTORS, RESPONSES, reference={
+                k: v["coefficients"] for k, v in paperdata.load_equations()["equations"].items()})
         except ValueError as exc:       # too few runs (a study cut short) or a degenerate design
             print(f"error: {out}: {len(data)} runs cannot be analysed: {exc}", file=sys.stderr)
             return 1

@@ -537,6 +537,68 @@ class RSMFit:
                 "level": level, "df": df, "ci_low": pred - t * se_mean, "ci_high": pred + t * se_mean,
                 "pi_low": pred - t * se_pred, "pi_high": pred + t * se_pred}
 
+    def term_power(self, term, coefficient, alpha=0.05, replicates=1, sigma=None):
+        """Power of this design to find a term: the probability that the two-sided t test of
+        ``term`` (level ``alpha``) rejects 0 when its true coefficient is ``coefficient``
+        [response unit per coded unit^degree], the design run ``replicates`` times over with the
+        same model. The noise sd is ``sigma`` [response unit], by default this fit's residual
+        sd (``stats['std_dev']``) -- which makes it a planning figure: how many repeats of the
+        design a published effect of that size needs before our scatter lets it show.
+
+        se = sigma sqrt(c_jj / r), c_jj the term's diagonal of (X'X)^-1 and r = ``replicates``;
+        the test statistic is noncentral t with df = r n - p and noncentrality coefficient / se
+        (Montgomery, Design and Analysis of Experiments, 10.3 and 14.1).
+
+        Returns {"term", "coefficient", "se", "df", "noncentrality" (|coefficient| / se),
+        "power", "replicates", "alpha", "sigma"}.
+
+        A one-factor line at x = -1, 0, 0, 1 has c_AA = 1/2: with sigma 1 the slope's se is
+        0.707 on 2 df; a true slope of 3 gives power 0.60, and 4 repeats of the design (14 df,
+        se 0.354) give 1.0:
+
+        >>> d = pd.DataFrame({'A': [-1, 0, 0, 1], 'y': [1.0, 2.0, 2.2, 3.0]})
+        >>> f = fit(d, 'y', terms=['A'])
+        >>> round(f.term_power('A', 3.0, sigma=1.0)['power'], 2)
+        0.6
+        >>> p4 = f.term_power('A', 3.0, sigma=1.0, replicates=4)
+        >>> p4['df'], round(p4['se'], 3), round(p4['power'], 3)
+        (14, 0.354, 1.0)
+        """
+        term = canonical_term(term)
+        if term not in self.terms:
+            raise ValueError(f"term_power: {term!r} is not a term of this model ({self.terms})")
+        if replicates < 1:
+            raise ValueError(f"term_power: replicates must be >= 1, got {replicates}")
+        s = float(self.stats["std_dev"] if sigma is None else sigma)
+        n, p = self.model_matrix.shape
+        c = float(self.results.normalized_cov_params.loc[term, term])
+        se = s * math.sqrt(c / replicates)
+        df = int(replicates * n - p)
+        t = float(_st.t.ppf(1 - alpha / 2, df))
+        nc = abs(float(coefficient)) / se if se > 0 else math.inf
+        with np.errstate(all="ignore"):
+            # the far tail of a large noncentrality comes back NaN from scipy's boost: it is 0
+            tails = [float(_st.nct.sf(t, df, nc)), float(_st.nct.cdf(-t, df, nc))]
+        power = min(1.0, sum(x for x in tails if np.isfinite(x)))
+        return {"term": term, "coefficient": float(coefficient), "se": se, "df": df,
+                "noncentrality": nc, "power": power, "replicates": int(replicates),
+                "alpha": alpha, "sigma": s}
+
+    def replicates_for_power(self, term, coefficient, power=0.8, alpha=0.05, sigma=None,
+                             max_replicates=100):
+        """The fewest repeats of the whole design (1, 2, ...) whose :meth:`term_power` for
+        ``coefficient`` reaches ``power``; None if ``max_replicates`` do not.
+
+        >>> d = pd.DataFrame({'A': [-1, 0, 0, 1], 'y': [1.0, 2.0, 2.2, 3.0]})
+        >>> fit(d, 'y', terms=['A']).replicates_for_power('A', 1.0, sigma=1.0)
+        5
+        """
+        for r in range(1, int(max_replicates) + 1):
+            if self.term_power(term, coefficient, alpha=alpha, replicates=r,
+                               sigma=sigma)["power"] >= power:
+                return r
+        return None
+
     def equation_coded(self, digits=4):
         """The coded equation, e.g. ``'PC = 15.67 + 3.43*A + ... + 1.2*A^2'`` (``digits``
         significant figures)."""

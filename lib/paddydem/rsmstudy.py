@@ -115,10 +115,16 @@ def _fit_summary(fit, factors):
             "elimination_log": [(t, float(p)) for t, p in getattr(fit, "elimination_log", []) or []]}
 
 
-def analyse(data, factors, responses, alpha_out=0.1, hierarchical=True, n_starts=64, seed=0):
+def analyse(data, factors, responses, alpha_out=0.1, hierarchical=True, n_starts=64, seed=0,
+            reference=None, power_goal=0.8):
     """Fits, ANOVA, main effects and desirability optimum of a study; returns (summary, fits).
 
     ``data``: frame with coded columns (factor symbols) and one column per response short name.
+    ``reference``: {response: {term: coefficient}} of a published model (coded units, e.g. the
+    seed's printed equations); each main effect it has then gets ``power`` in the summary
+    (``RSMFit.term_power`` of the full quadratic at its residual sd: the chance this design
+    finds an effect of the published size, and the repeats of the whole design that reach
+    ``power_goal``).
     """
     symbols = designs.symbols_of(factors)
     summary, fits = {"n_runs": int(len(data)), "responses": {}}, {}
@@ -129,9 +135,18 @@ def analyse(data, factors, responses, alpha_out=0.1, hierarchical=True, n_starts
                                          alpha_out=alpha_out, hierarchical=hierarchical, symbols=symbols)
         fits[r.name] = reduced
         effects = {}
+        ref = (reference or {}).get(r.name, {})
         for s in symbols:
             coef = float(full.coefficients.get(s, 0.0))
             effects[s] = {"coef": coef, "p": float(full.anova.loc[s, "p"]), "sign": int(np.sign(coef))}
+            if s in ref:
+                # could our scatter have shown the published effect? (a sign that differs at
+                # p 0.9 says nothing if the design had no power for an effect that size)
+                pw = full.term_power(s, float(ref[s]))
+                effects[s]["power"] = {"reference_coef": float(ref[s]), "se": pw["se"],
+                                       "power": pw["power"], "goal": power_goal,
+                                       "replicates_for_goal": full.replicates_for_power(
+                                           s, float(ref[s]), power=power_goal)}
         summary["responses"][r.name] = {"column": r.column, "unit": r.unit, "full": _fit_summary(full, factors),
                                         "reduced": _fit_summary(reduced, factors), "main_effects": effects,
                                         "observed": {"min": float(d[r.name].min()), "max": float(d[r.name].max()),

@@ -392,3 +392,35 @@ def test_confirmation_intervals_match_statsmodels_and_shrink_with_n(bbd):
         f.confirmation(x0, n=0)
     with pytest.raises(ValueError, match="one coded point"):
         f.confirmation(np.zeros((2, 3)))
+
+
+def test_term_power_matches_a_simulated_box_behnken(bbd):
+    # the seed's 15-run BBD, full quadratic: the share of simulated studies whose t test finds a
+    # true A coefficient of 1.0 (noise sd 1.5; the design once and twice) is the noncentral-t
+    # power. Each simulated study is an OLS fit of the same model matrix (vectorised here)
+    from scipy import stats
+    rng = np.random.default_rng(7)
+    f0 = rsm.fit(bbd.assign(y=bbd["M"]), "y", symbols="ABC")
+    X1 = f0.model_matrix.to_numpy()
+    j = list(f0.model_matrix.columns).index("A")
+    for reps, coef in ((1, 1.0), (2, 1.0), (1, 0.0)):
+        X = np.vstack([X1] * reps)
+        n, p = X.shape
+        n_sim = 20000
+        y = (coef * X[:, [j]] + 0.4 * X[:, [list(f0.model_matrix.columns).index("BC")]]
+             + rng.normal(0.0, 1.5, (n, n_sim)))
+        beta, *_ = np.linalg.lstsq(X, y, rcond=None)
+        s2 = ((y - X @ beta) ** 2).sum(axis=0) / (n - p)
+        c = np.linalg.inv(X.T @ X)[j, j]
+        pval = 2 * stats.t.sf(np.abs(beta[j]) / np.sqrt(s2 * c), n - p)
+        share = float(np.mean(pval < 0.05))
+        pw = f0.term_power("A", coef, sigma=1.5, replicates=reps)["power"]
+        # binomial sd of the simulated share <= 0.0035
+        assert share == pytest.approx(pw, abs=0.015), (reps, coef, share, pw)
+    assert f0.term_power("A", 0.0, sigma=1.5)["power"] == pytest.approx(0.05, abs=1e-9)
+    # more repeats, more power; the replicate count is the first to reach the goal
+    r = f0.replicates_for_power("A", 1.0, sigma=1.5)
+    assert f0.term_power("A", 1.0, sigma=1.5, replicates=r)["power"] >= 0.8
+    assert f0.term_power("A", 1.0, sigma=1.5, replicates=r - 1)["power"] < 0.8
+    with pytest.raises(ValueError, match="not a term"):
+        f0.term_power("D", 1.0)

@@ -72,3 +72,30 @@ def test_frozen_b105_verification_falls_outside_the_pc_prediction_interval(load_
     assert frozen["verification"]["PC"]["inside_pi95"] is False
     assert frozen["verification"]["PC"]["mean"] > frozen["verification"]["PC"]["pi95_high"]
     assert frozen["verification"]["M"]["inside_pi95"] is True
+
+
+def test_frozen_b105_has_no_power_for_the_seeds_burial_effects(load_script, tmp_path):
+    # why M's main effects are not significant in the 105 kPa study: refit from its frozen
+    # records, the full quadratic's residual sd (~5 %) gives the seed's printed M effects
+    # (2.17, 0.96, -0.45 % per coded unit) little chance to show at p < 0.05 in one 17-run BBD,
+    # while the seed's PC effects (3.07, 1.66, 2.53 kW) are found; the report prints both
+    from paddydem import paperdata, rsmstudy
+    mod = load_script("study_tillage")
+    b105 = ROOT / "data" / "tillage" / "standard_study_2026-12-17_b105"
+    data = rsmstudy.load(b105, mod.RESPONSES)
+    ref = {k: v["coefficients"] for k, v in paperdata.load_equations()["equations"].items()}
+    summary, _ = rsmstudy.analyse(data, mod.FACTORS, mod.RESPONSES, reference=ref)
+    m = {k: v["power"] for k, v in summary["responses"]["M"]["main_effects"].items()}
+    pc = {k: v["power"] for k, v in summary["responses"]["PC"]["main_effects"].items()}
+    assert max(v["power"] for v in m.values()) < 0.5, m
+    assert all(v["replicates_for_goal"] is None or v["replicates_for_goal"] >= 3 for v in m.values())
+    assert m["A"]["reference_coef"] == 2.17
+    assert all(v["power"] > 0.8 for k, v in pc.items() if k != "B"), pc
+    # a larger effect is easier to find; se does not depend on the effect
+    assert m["A"]["power"] > m["C"]["power"] and m["A"]["se"] == pytest.approx(m["C"]["se"])
+    import shutil
+    shutil.copy(b105 / "responses.csv", tmp_path / "responses.csv")    # the report's run table
+    mod.report(dict(summary, provenance={"fixed": {"profile": "standard"}}), tmp_path, "standard")
+    text = (tmp_path / "report.md").read_text()
+    assert "Power of this design for the seed's main effects" in text
+    assert f"| A | +2.17 | {m['A']['se']:.3g} | {m['A']['power']:.2f} |" in text
