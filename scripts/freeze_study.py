@@ -3,7 +3,7 @@
     /usr/bin/python3 scripts/freeze_study.py out/STUDY data/tillage/NAME [--records]
 
 Copies the study's tables and analysis (design.table, pending.table, responses.csv, summary.json,
-report.md, anova_*.md) when they exist and, with ``--records``, every finished run's
+report.md, anova_*.md; compare.table and comparison.csv of CK vs DT) when they exist and, with ``--records``, every finished run's
 ``record.json`` (parameters, results, provenance; not its large files) under ``runs/<run>/``.
 A study cut short can be resumed from such a freeze on another checkout: copy ``runs/`` back to
 ``out/STUDY/runs/`` and run the study's command again (finished runs are not redone,
@@ -19,7 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "lib"))
 from paddydem import records  # noqa: E402
 
 TABLES = ("design.table", "design_coded.csv", "pending.table", "responses.csv", "summary.json",
-          "report.md")
+          "report.md", "compare.table", "comparison.csv")     # the last two: study_ck_vs_dt.py
 
 
 def freeze(study_dir, dest, with_records=False):
