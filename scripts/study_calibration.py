@@ -721,7 +721,8 @@ def coupling_rounds(study, prof, sm, fin, shear_base, check, knobs_now, full, be
                           history=hist)
         entry["shear"] = {"best": sb, "history": hist}
         if np.max(np.abs(sb["err_pct"])) >= np.max(np.abs(check["err_pct"])):
-            # the check is a round of this shear too (same loose-soil values, same seed)
+            # the check is a measured point of this shear too (same loose-soil values, on the
+            # check seeds): new knobs must beat it, or the angle would be redone for nothing
             log(f"coupling {c}: no shear round beat the check; its knobs stay")
             loops.append(dict(entry, stopped="check stays"))
             break
