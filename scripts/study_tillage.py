@@ -105,8 +105,43 @@ def report(summary, out, profile):
     inside = SEED_PC_BAND[0] <= pc["min"] and pc["max"] <= SEED_PC_BAND[1]
     L += ["", f"Scaled power {pc['min']:.2f} .. {pc['max']:.2f} kW: {'inside' if inside else 'OUTSIDE'} the seed's "
           f"{SEED_PC_BAND[0]}-{SEED_PC_BAND[1]} kW band (Table 10).", ""]
+    L += rate_exponents_table(out)
     L += indicator_table(out)
     tables.atomic_write_text(out / "report.md", "\n".join(L))
+
+
+#: power columns of the runs whose rate exponents the report gives (results keys of the scene)
+POWER_COLUMNS = [("r.power_total_0.9m_kW", "PC, both shafts"), ("r.power_front_0.9m_kW", "front shaft"),
+                 ("r.power_rear_0.9m_kW", "rear shaft")]
+
+
+def rate_exponents_table(out):
+    """Markdown lines: how power scales with w and v (``rsmstudy.power_law_exponents``, Ln as a
+    coded covariate), ours per shaft beside the seed's Table 6. Where our exponent in w is
+    larger, our torque rises with the rotation speed where the seed's does not, and the w effect
+    (and the power band) is steeper."""
+    resp = pd.read_csv(out / "responses.csv")
+    need = {"p.rear_offset_z", "p.rotation_speed", "p.forward_speed"}
+    if not need <= set(resp.columns):
+        return []
+    runs = pd.DataFrame({"w": resp["p.rotation_speed"] / RPM, "v": resp["p.forward_speed"],
+                         "A": paperdata.to_coded(resp["p.rear_offset_z"] * 1000.0, 270.0, 0.9)[0]})
+    t6 = paperdata.load_table("table06_power")
+    Ln, w, v = paperdata.to_natural(t6["A"], t6["B"], t6["C"])
+    fits = [(label, rsmstudy.power_law_exponents(runs.assign(P=resp[c]), "P", ["w", "v"], ["A"]))
+            for c, label in POWER_COLUMNS if c in resp.columns]
+    fits.append(("seed Table 6 (PC)", rsmstudy.power_law_exponents(
+        pd.DataFrame({"w": w, "v": v, "A": t6["A"], "P": t6["PC_kW"]}), "P", ["w", "v"], ["A"])))
+    L = ["## How power scales with w and v", "",
+         "P ~ w^b_w v^b_v exp(c A), fitted on ln P over the runs (OLS; +- se). b_w 1: a torque "
+         "that does not depend on the rotation speed (cutting); 2: one that rises with it "
+         "(throwing soil at the tip speed).", "",
+         "| power | b_w | b_v | R2 | n |", "|---|---|---|---|---|"]
+    for label, f in fits:
+        e = f["exponents"]
+        L.append(f"| {label} | {e['w']['b']:.2f} +- {e['w']['se']:.2f} | {e['v']['b']:.2f} +- "
+                 f"{e['v']['se']:.2f} | {f['R2']:.3f} | {f['n']} |")
+    return L + [""]
 
 
 #: per-run indicators shown in the report beside the two responses (results keys of the scene)

@@ -180,3 +180,32 @@ def verification_table(path, factors, natural_point, fixed=None, seeds=(11, 12, 
         row.update(fixed or {})
         rows.append(row)
     return tables.write(path, columns, rows, comment="verification runs at the desirability optimum")
+
+
+def power_law_exponents(data, response, log_columns, linear_columns=()):
+    """Exponents of a power-law response, ``y = C * prod(x_i ** b_i) * exp(sum(c_j z_j))``, by OLS
+    on ln y: how a response scales with rates (e.g. shaft power with rotation and forward speed:
+    an exponent of 1 in the rotation speed is a torque that does not depend on it, 2 one that
+    rises in proportion, as throwing soil at the blade tip speed does).
+
+    ``data``: one row per run; ``log_columns`` enter by their log, ``linear_columns`` as they are
+    (e.g. a coded factor). Returns {"n", "R2", "exponents": {column: {"b", "se"}}} [-] (a linear
+    column's b is per unit of that column).
+
+    >>> w = np.array([240.0, 270, 300, 240, 300]); v = np.array([0.6, 0.9, 1.2, 1.2, 0.6])
+    >>> d = pd.DataFrame({"w": w, "v": v, "P": 3e-4 * w ** 2 * v ** 0.5})
+    >>> e = power_law_exponents(d, "P", ["w", "v"])["exponents"]
+    >>> round(e["w"]["b"], 6), round(e["v"]["b"], 6)
+    (2.0, 0.5)
+    """
+    import statsmodels.api as sm
+    d = data[[response, *log_columns, *linear_columns]].dropna()
+    if (d[[response, *log_columns]] <= 0).any().any():
+        raise ValueError(f"power_law_exponents: {response} and {list(log_columns)} must be > 0")
+    X = pd.DataFrame({c: np.log(d[c].astype(float)) for c in log_columns})
+    for c in linear_columns:
+        X[c] = d[c].astype(float)
+    res = sm.OLS(np.log(d[response].astype(float)), sm.add_constant(X, has_constant="add")).fit()
+    return {"n": int(len(d)), "R2": float(res.rsquared),
+            "exponents": {c: {"b": float(res.params[c]), "se": float(res.bse[c])}
+                          for c in [*log_columns, *linear_columns]}}

@@ -99,3 +99,21 @@ def test_frozen_b105_has_no_power_for_the_seeds_burial_effects(load_script, tmp_
     text = (tmp_path / "report.md").read_text()
     assert "Power of this design for the seed's main effects" in text
     assert f"| A | +2.17 | {m['A']['se']:.3g} | {m['A']['power']:.2f} |" in text
+
+
+def test_frozen_b105_power_scales_faster_with_w_than_the_seeds(load_script, tmp_path):
+    # why the power band is missed (docs/tillage.md): over the 17 frozen runs our power grows as
+    # w^(2.10 +- 0.36), the seed's Table 6 as w^(1.07 +- 0.26) (a torque nearly independent of
+    # w). Per shaft the front one grows faster than the rear (2.41 vs 1.37), but each has se
+    # ~0.8, so that split is a pinned reading of these records, not a finding
+    mod = load_script("study_tillage")
+    b105 = ROOT / "data" / "tillage" / "standard_study_2026-12-17_b105"
+    import shutil
+    shutil.copy(b105 / "responses.csv", tmp_path / "responses.csv")
+    rows = {line.split("|")[1].strip(): line for line in mod.rate_exponents_table(tmp_path)
+            if line.startswith("| ") and "+-" in line}
+    def b_w(label):
+        return float(rows[label].split("|")[2].split("+-")[0])
+    assert b_w("seed Table 6 (PC)") == pytest.approx(1.07, abs=0.01)
+    assert b_w("PC, both shafts") == pytest.approx(2.10, abs=0.01)
+    assert b_w("front shaft") > b_w("PC, both shafts") > b_w("rear shaft") > b_w("seed Table 6 (PC)")
