@@ -24,7 +24,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from paddydem import (batch, designs, paperdata, paths, plots, records, rsm, rsmstudy,  # noqa: E402
-                      tables)
+                      tables, tillage_metrics as tm)
 
 RPM = 2 * np.pi / 60
 FACTORS = [designs.Factor("rear_offset_z", 0.0, -0.08, "m", "A", "Ln, seed 001 Table 5 (0 .. -80 mm)"),
@@ -130,6 +130,11 @@ def rate_exponents_table(out):
     Ln, w, v = paperdata.to_natural(t6["A"], t6["B"], t6["C"])
     fits = [(label, rsmstudy.power_law_exponents(runs.assign(P=resp[c]), "P", ["w", "v"], ["A"]))
             for c, label in POWER_COLUMNS if c in resp.columns]
+    clean = ~rattling_runs(out, resp)
+    if 5 <= clean.sum() < len(resp):
+        fits.append((f"PC, the {int(clean.sum())} runs without torque rattle",
+                     rsmstudy.power_law_exponents(runs.assign(P=resp[POWER_COLUMNS[0][0]])[clean.to_numpy()],
+                                                  "P", ["w", "v"], ["A"])))
     fits.append(("seed Table 6 (PC)", rsmstudy.power_law_exponents(
         pd.DataFrame({"w": w, "v": v, "A": t6["A"], "P": t6["PC_kW"]}), "P", ["w", "v"], ["A"])))
     L = ["## How power scales with w and v", "",
@@ -141,11 +146,33 @@ def rate_exponents_table(out):
         e = f["exponents"]
         L.append(f"| {label} | {e['w']['b']:.2f} +- {e['w']['se']:.2f} | {e['v']['b']:.2f} +- "
                  f"{e['v']['se']:.2f} | {f['R2']:.3f} | {f['n']} |")
+    bad = resp.loc[~clean, "description"].tolist()
+    if bad:
+        L += ["", f"Torque rattle (`tillage_metrics.torque_rattle` > {tm.RATTLE_LIMIT} on a shaft): "
+              f"{len(bad)} of {len(resp)} runs ({', '.join(bad)}). A body vibrating against the "
+              "blades adds what its contact dissipates to their power; they stay in the analysis "
+              "above, flagged here."]
     return L + [""]
+
+
+def rattling_runs(out, resp):
+    """Boolean Series over ``resp`` (responses.csv rows): a shaft's torque window rattled
+    (``tillage_metrics.torque_rattle`` above ``RATTLE_LIMIT``). From the records' own
+    ``torque_rattle_<shaft>`` (runs since 2026-12-17 e), else from ``torque_rattle.csv`` in the
+    study folder (``scripts/torque_rattle.py`` on older runs' series); all False without either."""
+    cols = [c for c in resp.columns if c.startswith("r.torque_rattle_")]
+    if cols:
+        return (resp[cols].astype(float) > tm.RATTLE_LIMIT).any(axis=1)
+    f = out / "torque_rattle.csv"
+    if f.is_file():
+        bad = set(pd.read_csv(f).query("rattling")["run"])
+        return resp["description"].isin(bad)
+    return pd.Series(False, index=resp.index)
 
 
 #: per-run indicators shown in the report beside the two responses (results keys of the scene)
 INDICATORS = [("r.power_front_0.9m_kW", "P front kW"), ("r.power_rear_0.9m_kW", "P rear kW"),
+              ("r.torque_rattle_front", "rattle front"), ("r.torque_rattle_rear", "rattle rear"),
               ("r.straw_burial_rate_tracked_pct", "M tracked %"), ("r.straw_left_bin_n", "straw left bin"),
               ("r.flatness_mm", "K mm"), ("r.tillage_depth_mm", "depth mm"),
               ("r.soil_escaped", "soil escaped"), ("r.n_soil", "soil"), ("wall_time_s", "wall s")]

@@ -276,6 +276,43 @@ def mean_power(t, soil_torque, omega, window):
     return T, T * omega
 
 
+#: rattle index above which a shaft's torque window counts as rattling (``torque_rattle``): over
+#: the 105 kPa study and the CK / DT runs of 2026-12-17 (26 + 9 shaft windows) smooth windows
+#: read 0.07-1.57 and the ones with a sign-alternating oscillation 2.19-25.4
+RATTLE_LIMIT = 2.0
+
+
+def torque_rattle(t, soil_torque, window):
+    """Rattle index [-] of a shaft's torque over t in [window[0], window[1]]: the RMS of the
+    series' second difference over its mean magnitude.
+
+    A kinematically driven blade that traps a body against another surface can set it
+    vibrating at the contact's natural frequency: the torque then flips sign from one sample to
+    the next by several times its mean (seen at ~2.7 kHz, every other 5-step sample, with peaks
+    of +-1000 N m on a 25-70 N m mean). The shaft pays for what the contact's damping dissipates,
+    so such a window's mean torque is not the soil's cutting load. Blade impacts, a smooth
+    signal at this sampling, keep the index near or below 1. NaN samples are left out; NaN
+    with fewer than 3 samples.
+
+    >>> t = np.arange(400) * 1e-4
+    >>> smooth = -50 + 20 * np.sin(2 * np.pi * 25 * t)           # blade passes at 25 Hz
+    >>> torque_rattle(t, smooth, (0, 1)) < 1e-3
+    True
+    >>> rattle = smooth + 300 * (-1.0) ** np.arange(400) * (t > 0.02)
+    >>> round(torque_rattle(t, rattle, (0, 1)), 1)
+    16.7
+    """
+    t = np.asarray(t, float)
+    tq = np.asarray(soil_torque, float)
+    sel = (t >= window[0]) & (t <= window[1]) & np.isfinite(tq)
+    x = tq[sel]
+    if x.size < 3:
+        return float("nan")         # no second difference: nothing to say
+    mean = abs(float(x.mean()))
+    d2 = np.diff(x, 2)
+    return float(np.sqrt(np.mean(d2 * d2)) / mean) if mean > 0 else float("inf")
+
+
 def scale_to_shaft(value, n_blades_slice, n_blades_full):
     """Power (or torque) of a slice scaled to the full shaft by its blade count."""
     if n_blades_slice <= 0:

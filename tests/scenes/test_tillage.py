@@ -177,6 +177,10 @@ def test_torque_rises_with_working_depth(tmp_path):
     assert deep["power_front_W"] > shallow["power_front_W"]
     for r in (shallow, deep):
         assert r["n_soil"] > 1000 and r["blades_front"] == 4   # the smoke preset was applied
+        # the rattle index of the window is recorded (tillage_metrics.torque_rattle), and a
+        # shaft above the limit is listed
+        assert r["torque_rattle_front"] >= 0
+        assert r["rattling_shafts"] == (["front"] if r["torque_rattle_front"] > 2.0 else [])
     # tilled depth by the bonds lost: at least the working depth, and deeper for the deeper
     # blades (measured: 168 / 218 mm; the any-displacement rule reads the whole 220 mm bed in both)
     print("tilled depth (bonds lost) [mm]:", shallow["tillage_depth_loosened_mm"],

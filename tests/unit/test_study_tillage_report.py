@@ -117,3 +117,26 @@ def test_frozen_b105_power_scales_faster_with_w_than_the_seeds(load_script, tmp_
     assert b_w("seed Table 6 (PC)") == pytest.approx(1.07, abs=0.01)
     assert b_w("PC, both shafts") == pytest.approx(2.10, abs=0.01)
     assert b_w("front shaft") > b_w("PC, both shafts") > b_w("rear shaft") > b_w("seed Table 6 (PC)")
+
+
+def test_frozen_rattle_tables_come_from_the_runs_and_leave_the_w_exponent(load_script):
+    # scripts/torque_rattle.py read the b105 study's and the CK / DT runs' torque series
+    # (torque_rattle.csv beside their records): its window means are the records' torques, so
+    # the table is of those runs. 11 of 17 BBD runs and 3 of the 6 CK / DT runs rattle; the 6 BBD runs that do not give the
+    # same w exponent as all 17 (2.14 +- 0.20 against 2.10 +- 0.36): the rattle is not why the
+    # power grows faster with w than the seed's
+    import pandas as pd
+    mod = load_script("study_tillage")
+    for folder, n_bad in (("standard_study_2026-12-17_b105", 11), ("ck_vs_dt_standard_2026-12-17_b105", 3)):
+        d = ROOT / "data" / "tillage" / folder
+        rt = pd.read_csv(d / "torque_rattle.csv")
+        resp = pd.read_csv(d / "responses.csv").set_index("description")
+        for _, r in rt.iterrows():
+            assert r["mean_drive_torque_Nm"] == pytest.approx(resp.loc[r["run"], f"r.torque_{r['shaft']}_Nm"], rel=1e-5)
+        assert mod.rattling_runs(d, resp.reset_index()).sum() == n_bad
+    ck = pd.read_csv(ROOT / "data" / "tillage" / "ck_vs_dt_standard_2026-12-17_b105" / "torque_rattle.csv")
+    assert ck.query("rattling")["run"].tolist() == ["CK_s3", "DT_s1", "DT_s2"]
+    lines = mod.rate_exponents_table(ROOT / "data" / "tillage" / "standard_study_2026-12-17_b105")
+    clean = [x for x in lines if "runs without torque rattle" in x]
+    assert len(clean) == 1 and "| 2.14 +- 0.20 |" in clean[0]
+    assert any("11 of 17 runs" in x for x in lines)

@@ -382,12 +382,20 @@ def _run_once(params, run_rec, dt_scale=1.0):
         T, P = tm.mean_power(prb.t, prb.torque[k], omega, windows[k])
         res[f"window_{s.name}_s"] = list(windows[k])
         res[f"torque_{s.name}_Nm"] = T
+        # a body trapped and vibrating against a blade inflates the mean torque: flagged, and
+        # reported by the studies (tillage_metrics.torque_rattle)
+        res[f"torque_rattle_{s.name}"] = tm.torque_rattle(prb.t, prb.torque[k], windows[k])
         res[f"power_{s.name}_W"] = P
         res[f"blades_{s.name}"] = s.n_blades
         Pf = tm.scale_to_shaft(P, s.n_blades, n_full)
         res[f"power_{s.name}_0.9m_kW"] = Pf / 1000.0
         P_tot += P
         P_full += Pf
+    res["rattling_shafts"] = [s.name for s in til.shafts
+                              if res[f"torque_rattle_{s.name}"] > tm.RATTLE_LIMIT]
+    if res["rattling_shafts"]:
+        print(f"[tillage] WARNING: torque rattle on {', '.join(res['rattling_shafts'])} (index > "
+              f"{tm.RATTLE_LIMIT}): a body vibrating against the blades inflates the power")
     res["power_total_W"] = P_tot
     res["power_total_0.9m_kW"] = P_full / 1000.0
     res["shaft_depths_m"] = [s[3] for s in shaft_specs]
