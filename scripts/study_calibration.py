@@ -667,19 +667,23 @@ def stage_shear(study, shear_base, prof, targets, jobs):
     return best, history, sm.sigmas, sm.tvec, sm.reach, sm
 
 
-def shear_check(study, stage, shear_base, knobs, angle_params, sigmas, tvec, prof, jobs):
+def shear_check(study, stage, shear_base, knobs, angle_params, sigmas, tvec, prof, jobs,
+                seeds=None):
     """The shear at the shear's ``knobs`` and the loose-soil values the angle chose
-    (``SHEAR_FROM_HEAP`` of ``angle_params``), as sub-study ``<study>_<stage>`` (profile
-    ``shear_check_seeds``, else the shear's seed). Returns (check, the point's full shear
-    parameters): check has knobs, params, tau_Pa, err_pct [%], stage, tag, reached."""
+    (``SHEAR_FROM_HEAP`` of ``angle_params``), as sub-study ``<study>_<stage>`` on ``seeds``
+    (default: profile ``shear_check_seeds``, else the shear's seed). Returns (check, the point's
+    full shear parameters): check has knobs, params, tau_Pa, err_pct [%], stage, tag, seeds,
+    reached."""
     fin = dict(shear_base, **knobs)
     fin.update({k: v for k, v in angle_params.items() if k in SHEAR_FROM_HEAP})
     fin = clip_params(fin, "shear")
     ftag = f"c_{_tag(fin)}"
-    taus = shear_point(study, stage, fin, {}, sigmas, ftag, prof, jobs, prof.get("shear_check_seeds"))
+    seeds = seeds or prof.get("shear_check_seeds")
+    taus = shear_point(study, stage, fin, {}, sigmas, ftag, prof, jobs, seeds)
     err = 100 * (taus - tvec) / tvec
     return {"knobs": dict(knobs), "params": {k: fin[k] for k in SHEAR_FROM_HEAP},
             "tau_Pa": taus.tolist(), "err_pct": err.tolist(), "stage": stage, "tag": ftag,
+            "seeds": list(seeds) if seeds else [int(fin.get("seed", 1))],
             "reached": bool(np.max(np.abs(err)) <= prof["shear_tolerance_pct"])}, fin
 
 
@@ -694,7 +698,8 @@ def coupling_rounds(study, prof, sm, fin, shear_base, check, knobs_now, full, be
     b. the angle again at the new modulus and friction (``refine_angle``, ``verify_c<c>r<k>``,
        up to ``coupling_angle_rounds`` more rounds), the knobs the shear does not feel (profile
        ``shear_neutral``, measured) first, so that the angle's corrections leave the shear be;
-    c. the check again (``shear_check_c<c>``).
+    c. the check again (``shear_check_c<c>``), on the next block of the check's seeds (1-2 ->
+       3-4 -> 5-6), independent of the shear rounds' runs.
 
     A round stops the loop when the shear's rounds do not beat the check (its knobs stay) or the
     model gives the same knobs again. Returns {"angle": best round, "shear_check",
@@ -742,8 +747,12 @@ def coupling_rounds(study, prof, sm, fin, shear_base, check, knobs_now, full, be
         if pooled and pooled["x_target"] is not None:
             entry["verification"]["pooled"] = pooled
         best, full = best_c, dict(start, **best_c["params"])
+        # on the next block of seeds: the shear rounds ran on the shear's seed (and a second one
+        # at 50 kPa), and the same seed at the same values gives the same strength, so a check
+        # on them would partly repeat the round it confirms (the 28 deg study of 2026-12-17 e)
+        base_seeds = prof.get("shear_check_seeds") or [int(shear_base.get("seed", 1))]
         check, fin = shear_check(study, f"shear_check_c{c}", shear_base, knobs_now, best["params"],
-                                 sm.sigmas, sm.tvec, prof, jobs)
+                                 sm.sigmas, sm.tvec, prof, jobs, seeds=round_seeds(base_seeds, c))
         entry["shear_check"] = check
         loops.append(entry)
         log(f"coupling {c}: angle {best['mean']:.2f} deg ({best['error_pct']:+.2f} %), shear check "

@@ -45,7 +45,7 @@ def study(load_script, monkeypatch, tmp_path):
     calls = []
 
     def fake_run_rows(scene, study, stage, rows, jobs):
-        calls.append((scene, stage, len(rows), study))
+        calls.append((scene, stage, len(rows), study, sorted({r["seed"] for r in rows})))
         out = []
         for r in rows:
             if scene == "repose":
@@ -144,6 +144,11 @@ def test_coupling_rounds_bring_the_shear_back(study, monkeypatch):
     stages = [c[1] for c in calls]
     i = stages.index("shear_check")
     assert stages[i + 1:i + 3] == ["shear_c1v0", "verify_c1r0"]
+    # the checks on the profile's seeds 1-2, the coupling's next on the next block (3-4), none
+    # of them the shear rounds' runs again
+    seeds = {c[1]: c[4] for c in calls}
+    assert seeds["shear_check"] == [1, 2] and seeds["shear_check_c1"] == [3, 4]
+    assert fin["shear_check"]["seeds"] == [2 * len(loops) + 1, 2 * len(loops) + 2]
     assert stages[-1] == f"shear_check_c{len(loops)}"
     # the shared shear stage is not run again: the coupling's shear is per study
     assert {c[3] for c in calls if c[1].startswith("shear_c")} == {"cpl"}
