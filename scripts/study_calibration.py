@@ -497,9 +497,9 @@ def shear_rows(shear_base, knobs, sigmas, tag, seeds=None, extra=()):
     return rows + [seeded(s, seed) for s, seed in extra]
 
 
-def idle_fill(sigmas, n_runs, jobs, seeds_used):
-    """Runs that fill the cores left idle by the last batch of ``n_runs`` shear runs on ``jobs``
-    cores, as (stress [Pa], seed): one more seed at the lowest stresses first, whose strength
+def idle_fill(sigmas, n_runs, cores, seeds_used):
+    """Runs that fill the cores left idle by the last batch of ``n_runs`` shear runs on ``cores``
+    cores (the profile's), as (stress [Pa], seed): one more seed at the lowest stresses first, whose strength
     scatters most between seeds (8.0 / 3.8 / 3.5 % at 50 / 100 / 150 kPa, docs/calibration.md).
     They cost no wall time, and a two-seed mean at 50 kPa scatters by 1/sqrt(2) of one run.
 
@@ -508,7 +508,7 @@ def idle_fill(sigmas, n_runs, jobs, seeds_used):
     >>> idle_fill([50e3, 100e3, 150e3], 3, 1, [1]), idle_fill([50e3, 100e3, 150e3], 12, 2, [1])
     ([], [])
     """
-    n = (-n_runs) % jobs
+    n = (-n_runs) % cores
     seed = max(seeds_used) + 1
     return [(float(s), seed) for s in sorted(sigmas)[:n]]
 
@@ -532,10 +532,13 @@ def shear_taus(df, sigmas, n_each=1):
 def shear_point(study, stage, base, knobs, sigmas, tag, prof, jobs, seeds=None):
     """Run one shear point at every stress (as sub-study ``<study>_<stage>``) and return its
     strengths [Pa] per stress. Profile ``shear_fill_idle``: the cores the last batch leaves idle
-    run more seeds (``idle_fill``)."""
+    run more seeds (``idle_fill``), counted on the profile's ``cores``, not on ``jobs``: what
+    runs, and so every result, must not depend on how many jobs a resumed study is given (a
+    28 deg study resumed at -j 1 had dropped the second 50 kPa seed of the shared shear and
+    moved its rounds; 2026-12-17 e)."""
     used = list(seeds) if seeds else [int(base.get("seed", 1))]
     n = len(sigmas) * len(used)
-    extra = idle_fill(sigmas, n, jobs, used) if prof.get("shear_fill_idle") else []
+    extra = idle_fill(sigmas, n, int(prof.get("cores", 2)), used) if prof.get("shear_fill_idle") else []
     df = run_rows("shear", study, stage, shear_rows(base, knobs, sigmas, tag, seeds, extra), jobs)
     n_each = {s: len(used) + sum(1 for x, _ in extra if x == s) for s in sigmas}
     return shear_taus(df, sigmas, n_each)

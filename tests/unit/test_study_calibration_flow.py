@@ -322,6 +322,12 @@ def test_shear_rounds_fill_the_idle_core_with_a_second_seed_at_50_kpa(study, loa
     df = pd.DataFrame({"description": [r["description"] for r in rows],
                        "r.tau_strength_Pa": [50.0, 80.0, 60.0]})
     assert mod.shear_taus(df, [50e3, 100e3], {50e3: 2, 100e3: 1}).tolist() == [55.0, 80.0]
+    # the same study at -j 1 runs the same rows (the fill is laid out on the profile's "cores"):
+    # -j schedules, it does not change what runs, so a study resumed at another -j stays the same
+    j2 = [(c[1], c[2], tuple(c[4])) for c in calls]
+    calls.clear()
+    assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "j2", "-j", "1"]) == 0
+    assert [(c[1], c[2], tuple(c[4])) for c in calls] == j2
 
 
 def test_frozen_pins_first_study_pools_its_rounds_as_recorded(load_script):
