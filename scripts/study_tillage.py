@@ -127,16 +127,20 @@ def rate_exponents_table(out):
     runs = pd.DataFrame({"w": resp["p.rotation_speed"] / RPM, "v": resp["p.forward_speed"],
                          "A": paperdata.to_coded(resp["p.rear_offset_z"] * 1000.0, 270.0, 0.9)[0]})
     t6 = paperdata.load_table("table06_power")
-    Ln, w, v = paperdata.to_natural(t6["A"], t6["B"], t6["C"])
-    fits = [(label, rsmstudy.power_law_exponents(runs.assign(P=resp[c]), "P", ["w", "v"], ["A"]))
-            for c, label in POWER_COLUMNS if c in resp.columns]
+    _, w, v = paperdata.to_natural(t6["A"], t6["B"], t6["C"])
     clean = ~rattling_runs(out, resp)
+    todo = [(label, runs.assign(P=resp[c])) for c, label in POWER_COLUMNS if c in resp.columns]
     if 5 <= clean.sum() < len(resp):
-        fits.append((f"PC, the {int(clean.sum())} runs without torque rattle",
-                     rsmstudy.power_law_exponents(runs.assign(P=resp[POWER_COLUMNS[0][0]])[clean.to_numpy()],
-                                                  "P", ["w", "v"], ["A"])))
-    fits.append(("seed Table 6 (PC)", rsmstudy.power_law_exponents(
-        pd.DataFrame({"w": w, "v": v, "A": t6["A"], "P": t6["PC_kW"]}), "P", ["w", "v"], ["A"])))
+        todo.append((f"PC, the {int(clean.sum())} runs without torque rattle",
+                     runs.assign(P=resp[POWER_COLUMNS[0][0]])[clean.to_numpy()]))
+    todo.append(("seed Table 6 (PC)", pd.DataFrame({"w": w, "v": v, "A": t6["A"], "P": t6["PC_kW"]})))
+    fits = []
+    for label, d in todo:
+        # a shaft without power in some runs (lifted out, failed) is fitted on the others; one
+        # with too few positive values is left out of the table rather than stopping the report
+        d = d[d["P"] > 0]
+        if len(d) >= 5:
+            fits.append((label, rsmstudy.power_law_exponents(d, "P", ["w", "v"], ["A"])))
     L = ["## How power scales with w and v", "",
          "P ~ w^b_w v^b_v exp(c A), fitted on ln P over the runs (OLS; +- se). b_w 1: a torque "
          "that does not depend on the rotation speed (cutting); 2: one that rises with it "
