@@ -277,7 +277,8 @@ def mean_power(t, soil_torque, omega, window):
 
 
 #: rattle index above which a shaft's torque window counts as rattling (``torque_rattle``): over
-#: the 105 kPa study and the CK / DT runs of 2026-12-17 (26 + 9 shaft windows) smooth windows
+#: the 105 kPa study, its verification and the CK / DT runs of 2026-12-17 (34 + 6 + 9 shaft
+#: windows, scripts/torque_rattle.py) smooth windows
 #: read 0.07-1.57 and the ones with a sign-alternating oscillation 2.19-25.4
 RATTLE_LIMIT = 2.0
 
