@@ -534,7 +534,7 @@ def shear_point(study, stage, base, knobs, sigmas, tag, prof, jobs, seeds=None):
     strengths [Pa] per stress. Profile ``shear_fill_idle``: the cores the last batch leaves idle
     run more seeds (``idle_fill``), counted on the profile's ``cores``, not on ``jobs``: what
     runs, and so every result, must not depend on how many jobs a resumed study is given (a
-    28 deg study resumed at -j 1 had dropped the second 50 kPa seed of the shared shear and
+    30 deg study started at -j 1 in the 28 deg study's output root dropped the second 50 kPa seed of the shared shear and
     moved its rounds; 2026-12-17 e)."""
     used = list(seeds) if seeds else [int(base.get("seed", 1))]
     n = len(sigmas) * len(used)
