@@ -709,6 +709,7 @@ def coupling_rounds(study, prof, sm, fin, shear_base, check, knobs_now, full, be
     "coupling_rounds": the rounds run, "loops": one entry per round}; also kept in
     ``summary["coupling"]`` after every round."""
     loops = []
+    first_seeds = check["seeds"]       # the first check's; each coupling check takes the next block
     summary["coupling"] = loops
     neutral = set(prof.get("shear_neutral", []))
     # stable sort: the shear-neutral knobs first, each group in the BBD's order (strongest first)
@@ -753,9 +754,8 @@ def coupling_rounds(study, prof, sm, fin, shear_base, check, knobs_now, full, be
         # on the next block of seeds: the shear rounds ran on the shear's seed (and a second one
         # at 50 kPa), and the same seed at the same values gives the same strength, so a check
         # on them would partly repeat the round it confirms (the 28 deg study of 2026-12-17 e)
-        base_seeds = prof.get("shear_check_seeds") or [int(shear_base.get("seed", 1))]
         check, fin = shear_check(study, f"shear_check_c{c}", shear_base, knobs_now, best["params"],
-                                 sm.sigmas, sm.tvec, prof, jobs, seeds=round_seeds(base_seeds, c))
+                                 sm.sigmas, sm.tvec, prof, jobs, seeds=round_seeds(first_seeds, c))
         entry["shear_check"] = check
         loops.append(entry)
         log(f"coupling {c}: angle {best['mean']:.2f} deg ({best['error_pct']:+.2f} %), shear check "

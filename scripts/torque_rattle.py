@@ -11,7 +11,6 @@ do not have it. Writes CSV (columns run, shaft, window_start_s, window_end_s,
 mean_drive_torque_Nm, rattle_index, rattling) to ``--csv`` or stdout.
 """
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -19,17 +18,17 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "lib"))
 
 import pandas as pd   # noqa: E402
 
-from paddydem import tables, tillage_metrics as tm   # noqa: E402
+from paddydem import records, tables, tillage_metrics as tm   # noqa: E402
 
 
 def rattle_table(study_dir):
     rows = []
     for run in sorted(Path(study_dir, "runs").iterdir()):
-        tq, rec = run / "torque.csv", run / "record.json"
-        if not (tq.is_file() and rec.is_file()):
+        rec = records.read_record(run)
+        if rec is None or not (run / "torque.csv").is_file():
             continue
-        d = pd.read_csv(tq)
-        res = json.loads(rec.read_text()).get("results", {})
+        d = pd.read_csv(run / "torque.csv")
+        res = rec.get("results", {})
         for col in d.columns:
             if not col.startswith("soil_torque_"):
                 continue
@@ -37,11 +36,11 @@ def rattle_table(study_dir):
             window = res.get(f"window_{shaft}_s")
             if not window:
                 continue
-            sel = (d["t_s"] >= window[0]) & (d["t_s"] <= window[1])
+            # the scene's own window mean (the record's torque_<shaft>_Nm)
+            torque, _ = tm.mean_power(d["t_s"], d[col], 1.0, window)
             idx = tm.torque_rattle(d["t_s"], d[col], window)
             rows.append({"run": run.name, "shaft": shaft, "window_start_s": window[0],
-                         "window_end_s": window[1],
-                         "mean_drive_torque_Nm": float(-d.loc[sel, col].mean()),
+                         "window_end_s": window[1], "mean_drive_torque_Nm": torque,
                          "rattle_index": idx, "rattling": bool(idx > tm.RATTLE_LIMIT)})
     return pd.DataFrame(rows)
 

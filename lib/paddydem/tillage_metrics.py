@@ -261,18 +261,25 @@ def soil_fate(pos0, pos1, bin_x, zone_x=None):
 # torque and power
 # ---------------------------------------------------------------------------------------------
 
+def _window_samples(t, values, window):
+    """(t, values) arrays of the finite samples with t in [window[0], window[1]]; NaN samples
+    (a shaft already lifted out of the bin) are left out."""
+    t = np.asarray(t, float)
+    v = np.asarray(values, float)
+    sel = (t >= window[0]) & (t <= window[1]) & np.isfinite(v)
+    return t, v[sel]
+
+
 def mean_power(t, soil_torque, omega, window):
     """(mean drive torque [N m], mean power [W]) over t in [window[0], window[1]].
 
     ``soil_torque``: soil's torque on the shaft about +y [N m]; drive torque = -soil_torque.
     NaN samples (a shaft already lifted out of the bin) are left out."""
-    t = np.asarray(t, float)
-    tq = -np.asarray(soil_torque, float)
-    sel = (t >= window[0]) & (t <= window[1]) & np.isfinite(tq)
-    if sel.sum() < 2:
+    t, x = _window_samples(t, soil_torque, window)
+    if x.size < 2:
         raise ValueError(f"fewer than 2 torque samples in the window {window} (t {t.min() if t.size else None}"
                          f"..{t.max() if t.size else None})")
-    T = float(tq[sel].mean())
+    T = float(-x.mean())
     return T, T * omega
 
 
@@ -303,10 +310,7 @@ def torque_rattle(t, soil_torque, window):
     >>> round(torque_rattle(t, rattle, (0, 1)), 1)
     16.7
     """
-    t = np.asarray(t, float)
-    tq = np.asarray(soil_torque, float)
-    sel = (t >= window[0]) & (t <= window[1]) & np.isfinite(tq)
-    x = tq[sel]
+    _, x = _window_samples(t, soil_torque, window)
     if x.size < 3:
         return float("nan")         # no second difference: nothing to say
     mean = abs(float(x.mean()))
