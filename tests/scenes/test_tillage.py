@@ -292,3 +292,53 @@ def test_straw_hinges_survive_the_soil_bonding_step(tmp_path):
     assert res["hinge_adhesion"] > 1e20
     assert res["soil_bonded"] and res["soil_fragile"]
     assert res["soil_adhesion"] == pytest.approx(6.0, rel=1e-6)
+
+
+STUBBLE_VISE = """
+from yade import *
+from yade.wrapper import *
+from paddydem.sim import blades, clumps, probes
+O.reset()
+stub_mat = O.materials.append(FrictMat(young=1.6e7, poisson=0.3, density=120, frictionAngle=0.5))
+steel = O.materials.append(FrictMat(young=2e11, poisson=0.3, density=7865, frictionAngle=0.3))
+cid = clumps.add_stubble(clumps.stubble_spheres((0.0, 0.0), 0.2), stub_mat)
+# a vise: two tiller facets 0.12 m apart (the stubble is 90 mm wide) closing at 0.5 m/s each
+def plate(x):
+    return utils.facet([(x, -0.5, -0.5), (x, 0.5, -0.5), (x, 0.0, 1.0)], material=steel, fixed=True)
+left, right = O.bodies.append(plate(-0.06)), O.bodies.append(plate(0.06))
+til = blades.Tiller(); til.frame_ids = [left, right]
+stubs = [cid]
+jam = probes.StubbleJam(til, stubs, 0.5, echo=lambda *a: None)
+import builtins; builtins.jam = jam
+O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()]),
+             InteractionLoop([Ig2_Facet_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys()],
+                             [Law2_ScGeom_FrictPhys_CundallStrack()]),
+             TranslationEngine(translationAxis=(1, 0, 0), velocity=0.5, ids=[left]),
+             TranslationEngine(translationAxis=(-1, 0, 0), velocity=0.5, ids=[right]),
+             NewtonIntegrator(damping=0.0, gravity=(0, 0, 0)),
+             PyRunner(command="jam()", iterPeriod=5)]
+O.dt = 1e-5
+out = {}
+O.run(2500, True)                       # t = 0.025 s: the plates 20 mm from the outline
+out["free_at_25ms"] = probes.jammed_members([cid], til.all_ids(), 0.5)
+out["alive_at_25ms"] = O.bodies[cid] is not None
+O.run(3500, True)                       # t = 0.06 s: the gap (0 mm) is far narrower than 90 mm
+out["alive_at_60ms"] = O.bodies[cid] is not None
+out["ids_left"] = stubs
+out["events"] = jam.events
+json.dump(out, open(OUT, "w"))
+"""
+
+
+def test_a_stubble_squeezed_between_tiller_facets_is_taken_out(tmp_path):
+    """The jam guard (probes.StubbleJam): a stubble closed in a vise of two tiller facets stays
+    while it is free and is removed once a member is pushed half its radius into a facet, at the
+    time the geometry says (contact at 30 ms, half a 6 mm radius 3 ms later at 1 m/s closing);
+    the scene's list of stubbles loses it."""
+    res = _yade_script(tmp_path, STUBBLE_VISE, timeout=120)
+    assert res["free_at_25ms"] == [] and res["alive_at_25ms"]
+    assert not res["alive_at_60ms"] and res["ids_left"] == []
+    assert len(res["events"]) == 1
+    ev = res["events"][0]
+    assert ev["against"] == "frame" and ev["overlap_mm"] >= 3.0
+    assert 0.030 <= ev["t_s"] <= 0.040

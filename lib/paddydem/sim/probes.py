@@ -4,6 +4,9 @@
   (``utils.sumTorques``, C++), and every ``traj_period`` the stubble clump positions; it also
   prints progress with an ETA every ~5 % of the run. All samples are kept in Python lists and
   written at the end (no I/O in the loop).
+* :class:`ContactTrace` (a diagnostic, off by default) logs every step the contacts that carry
+  a large share of a shaft's torque.
+* :class:`StubbleJam` takes a stubble wedged between the blades out of the run.
 * :func:`soil_state`, :func:`straw_state` read positions/radii/masses once (before and after).
 * :func:`snapshot` draws a PNG (side and top views) with straw buried / not buried coloured.
 """
@@ -60,6 +63,160 @@ class Probes:
             fh.write("t_s,stubble_id,x_m,y_m,z_m\n")
             for row in self.traj:
                 fh.write("%.5f,%d,%.6f,%.6f,%.6f\n" % row)
+
+
+class ContactTrace:
+    """Every step, the contacts that carry a large share of a shaft's torque (a diagnosis of
+    torque rattle, docs/tillage.md). For each shaft, the facets whose own contribution to the
+    soil torque about the shaft axis exceeds ``threshold`` [N m] are opened and each of their
+    contacts with a dynamic body is logged: its contribution, normal force, overlap, the body's
+    kind, radius, distance from the shaft axis and speed, and how many facets of this shaft,
+    of other shafts and of the frame the body touches in that step (a body squeezed between two
+    blades, a blade and the tube or a blade and the hood shows it there).
+
+    Cost: one force read per facet per step, plus the interactions of the facets that pass the
+    threshold; a diagnostic, off by default (``contact_trace`` 0)."""
+
+    COLUMNS = ("t_s", "step", "shaft", "facet", "facet_part", "body", "body_kind", "clump",
+               "torque_share_Nm", "normal_force_N", "overlap_m", "radius_m", "axis_distance_m",
+               "speed_m_s", "facets_this_shaft", "facets_other_shafts", "facets_frame")
+
+    def __init__(self, tiller, threshold, kinds, part_of):
+        self.tiller, self.threshold = tiller, float(threshold)
+        self.kinds = dict(kinds)            # material id -> name
+        self.part_of = dict(part_of)        # facet id -> "blade<k>" / "tube"
+        self.rows = []
+        self.cost = 0.0
+        self.owner = {}
+        for k, s in enumerate(tiller.shafts):
+            for i in s.ids:
+                self.owner[i] = k
+        for i in tiller.frame_ids:
+            self.owner[i] = -1
+
+    def _facet_counts(self, body, shaft_k):
+        from yade import O
+        this = other = frame = 0
+        for j in O.interactions.withBody(body):
+            if not j.isReal:
+                continue
+            o = j.id2 if j.id1 == body else j.id1
+            k = self.owner.get(o)
+            if k is None:
+                continue
+            if k == shaft_k:
+                this += 1
+            elif k == -1:
+                frame += 1
+            else:
+                other += 1
+        return this, other, frame
+
+    def __call__(self):
+        from yade import O
+        c0 = time.time()
+        tt = O.time + O.dt - self.tiller.t0
+        for k, s in enumerate(self.tiller.shafts):
+            if s.lifted:
+                continue
+            c = s.centre(tt)
+            for f in s.ids:
+                fb = O.bodies[f]
+                F, T = O.forces.f(f), O.forces.t(f)
+                r = fb.state.pos
+                share = T[1] + (r[2] - c[2]) * F[0] - (r[0] - c[0]) * F[2]
+                if abs(share) < self.threshold:
+                    continue
+                for j in O.interactions.withBody(f):
+                    if not j.isReal:
+                        continue
+                    body = j.id2 if j.id1 == f else j.id1
+                    b = O.bodies[body]
+                    if b.shape.__class__.__name__ != "Sphere":
+                        continue
+                    Fc = j.phys.normalForce + j.phys.shearForce
+                    Ff = -Fc if j.id1 == f else Fc          # force on the facet (id1 gets -F)
+                    cp = j.geom.contactPoint
+                    sh = (cp[2] - c[2]) * Ff[0] - (cp[0] - c[0]) * Ff[2]
+                    this, other, frame = self._facet_counts(body, k)
+                    p = b.state.pos
+                    self.rows.append((tt, O.iter, s.name, f, self.part_of.get(f, "?"), body,
+                                      self.kinds.get(b.material.id, "?"), b.clumpId if b.isClumpMember else -1,
+                                      sh, j.phys.normalForce.norm(), j.geom.penetrationDepth,
+                                      b.shape.radius, math.hypot(p[0] - c[0], p[2] - c[2]),
+                                      b.state.vel.norm(), this, other, frame))
+        self.cost += time.time() - c0
+
+    def write(self, path):
+        with open(path, "w") as fh:
+            fh.write(",".join(self.COLUMNS) + "\n")
+            for row in self.rows:
+                fh.write("%.6f,%d,%s,%d,%s,%d,%s,%d,%.5g,%.5g,%.4g,%.4g,%.5f,%.4g,%d,%d,%d\n" % row)
+
+
+def jammed_members(clump_ids, facet_ids, overlap_frac):
+    """[(clump id, member id, facet id, overlap [m])] of the members of ``clump_ids`` pushed
+    deeper than ``overlap_frac`` x their radius into any facet of ``facet_ids``, at most one
+    entry per clump (its deepest member)."""
+    from yade import O
+    facets = set(facet_ids)
+    out = []
+    for cid in clump_ids:
+        c = O.bodies[cid]
+        if c is None:
+            continue
+        deepest = None
+        for m in c.shape.members.keys():
+            b = O.bodies[m]
+            lim = overlap_frac * b.shape.radius
+            for j in O.interactions.withBody(m):
+                if not j.isReal:
+                    continue
+                other = j.id2 if j.id1 == m else j.id1
+                if other in facets and j.geom.penetrationDepth > lim:
+                    if deepest is None or j.geom.penetrationDepth > deepest[3]:
+                        deepest = (cid, m, other, j.geom.penetrationDepth)
+        if deepest is not None:
+            out.append(deepest)
+    return out
+
+
+class StubbleJam:
+    """Takes a jammed stubble out of the run (``stubble_jam_overlap``, docs/tillage.md
+    "Torque rattle").
+
+    A stubble is a rigid clump 90 mm wide (seed 001 §2.2 keeps it uncut); the blades of two
+    flanges 75 mm apart can wedge it between them. Rigid, it cannot yield, so the blades push
+    its spheres into their facets until a centre crosses a facet plane: the contact normal
+    then flips every step, the clump vibrates at the integrator's limit (period 2 steps) at
+    up to 500 m/s, and the shaft's torque flips by +-300-1000 N m on a 25-120 N m mean (traced:
+    ``contact_trace``, scripts/contact_trace_report.py). In the field such a stubble wraps the
+    rotor. Called every few steps, this removes every stubble with a member pushed deeper than
+    ``overlap_frac`` x its radius into a tiller facet, and records when and where. A Hertz
+    contact of the stubble on steel needs ~300 N (9,000 g on the 3.25 g clump) for half a
+    radius, so no stubble that is only struck gets there."""
+
+    def __init__(self, tiller, stubble_ids, overlap_frac, echo=print):
+        self.tiller, self.ids = tiller, stubble_ids      # the scene's list: removed in place
+        self.overlap_frac = float(overlap_frac)
+        self.events = []
+        self.echo = echo
+        self.cost = 0.0
+
+    def __call__(self):
+        from yade import O
+        c0 = time.time()
+        tt = O.time - self.tiller.t0
+        for cid, m, f, ov in jammed_members(self.ids, self.tiller.all_ids(), self.overlap_frac):
+            pos = O.bodies[cid].state.pos
+            part = next((s.name for s in self.tiller.shafts if f in s.ids), "frame")
+            self.events.append({"t_s": tt, "stubble": cid, "x_m": pos[0], "z_m": pos[2],
+                                "overlap_mm": 1e3 * ov, "against": part})
+            self.echo(f"[tillage] t={tt:.3f} s: stubble {cid} jammed against the {part} "
+                      f"(a member {1e3 * ov:.1f} mm into a facet); taken out of the run")
+            O.bodies.erase(cid, True)
+            self.ids.remove(cid)
+        self.cost += time.time() - c0
 
 
 def soil_state(ids):

@@ -148,6 +148,12 @@ PARAMS = [
           "indicator", "numerical"),
     Param("stubble", 1, "-", 0, 1, "add root stubbles (12 per m2 on 0.30 m rows)",
           "seed 001 §2.2 (36 per 3 m2)", kind="int"),
+    Param("stubble_jam_overlap", 0.5, "-", 0.0, 1.0, "a stubble with a member pushed deeper "
+          "than this fraction of its radius into a blade, the tube or the frame is jammed "
+          "(wedged between two flanges' blades: it vibrates at the integrator's limit and the "
+          "shaft torque rattles) and is taken out of the run (results stubble_jammed); 0 = "
+          "never (the studies frozen before 2026-12-18)", "numerical (traced: docs/tillage.md "
+          "\"Torque rattle\"; ~300 N on the 3.25 g clump for half a radius)"),
     # --- mechanisms (zero = plain model) ---
     Param("blade_adhesion", 0.0, "J/m2", 0.0, 100.0, "soil-steel surface energy (JKR-equivalent, "
           "DMT gamma = 3/8 of it)", "mechanism switch; seed 001 gives none", mechanism=True),
@@ -184,6 +190,10 @@ PARAMS = [
     Param("settle_time", 0.03, "s", 0.0, 2.0, "settling before the blades move and after",
           "numerical"),
     Param("probe_period", 5, "-", 1, 1000, "steps between torque samples", "numerical", kind="int"),
+    Param("contact_trace", 0.0, "N m", 0.0, 1e6, "diagnostic: every step, log the blade "
+          "contacts of each facet whose share of its shaft's torque exceeds this "
+          "(contact_trace.csv, probes.ContactTrace); 0 = off", "numerical (torque rattle, "
+          "docs/tillage.md)"),
     Param("traj_period", 0.01, "s", 0.001, 1.0, "interval of stubble trajectory samples",
           "numerical"),
     Param("grid_cell", 0.02, "m", 0.005, 0.2, "cell of the surface-height grid (flatness, burial)",

@@ -272,6 +272,30 @@ def _run_once(params, run_rec, dt_scale=1.0):
                   PyRunner(command="_paddydem_probes()", iterPeriod=p["probe_period"], dead=True,
                            label="probes")] + extra)
     probe_runner = O.engines[-1 - len(extra)]
+    jam = None
+    if p["stubble_jam_overlap"] > 0 and stub_ids:
+        # stub_ids is shared: a jammed stubble leaves it (and the trajectory probe's list)
+        prb.stubble_ids = stub_ids
+        jam = probes.StubbleJam(til, stub_ids, p["stubble_jam_overlap"], echo=echo)
+        builtins._paddydem_jam = jam
+        O.engines = O.engines + [PyRunner(command="_paddydem_jam()", iterPeriod=p["probe_period"],
+                                          dead=True, label="stubble_jam")]
+        jam_runner = O.engines[-1]
+    trace = None
+    if p["contact_trace"] > 0:
+        part_of = {}
+        for s_ in til.shafts:
+            for f in s_.ids:
+                part_of[f] = "tube"
+            for kb, bids in enumerate(s_.blade_ids):
+                for f in bids:
+                    part_of[f] = f"blade{kb}"
+        trace = probes.ContactTrace(til, p["contact_trace"], {v_: k_ for k_, v_ in mat.items()},
+                                    part_of)
+        builtins._paddydem_trace = trace
+        O.engines = O.engines + [PyRunner(command="_paddydem_trace()", iterPeriod=1, dead=True,
+                                          label="contact_trace")]
+        trace_runner = O.engines[-1]
     if p["vtk_period"] > 0:
         import os
         os.makedirs(run_rec.path("vtk"), exist_ok=True)
@@ -319,6 +343,10 @@ def _run_once(params, run_rec, dt_scale=1.0):
     # ---- tillage ---------------------------------------------------------------------------
     til.start(O.time)
     probe_runner.dead = False
+    if trace is not None:
+        trace_runner.dead = False
+    if jam is not None:
+        jam_runner.dead = False
     t_run0 = time.time()
     echo(f"[tillage] {len(soil['ids'])} soil spheres, {len(straw_groups)} straws, {len(stub_ids)} stubbles, "
          f"{len(til.all_ids())} facets, dt {O.dt:.3g} s, {n_steps} steps ({t_end:.3f} s)")
@@ -329,6 +357,8 @@ def _run_once(params, run_rec, dt_scale=1.0):
         O.run(k, True)
         done += k
         probes.check_finite(soil["ids"])
+        # clumps too: a jammed stubble reached 500 m/s while every soil sphere stayed below 50
+        probes.check_finite(straw_ids + stub_ids, "straw or stubble")
         if hinge_pairs:
             n_h = probes.intact_pairs(hinge_pairs)
             if n_h < len(hinge_pairs):
@@ -341,6 +371,11 @@ def _run_once(params, run_rec, dt_scale=1.0):
     n_spheres = sum(1 for b in O.bodies if b.shape.__class__.__name__ == "Sphere")
     til.stop()
     probe_runner.dead = True
+    if jam is not None:
+        jam_runner.dead = True
+    if trace is not None:
+        trace_runner.dead = True
+        trace.write(run_rec.path("contact_trace.csv"))
     O.run(n_settle, True)
     probes.check_finite(soil["ids"])
 
@@ -357,10 +392,13 @@ def _run_once(params, run_rec, dt_scale=1.0):
              "no burial, flatness or depth (longer bin or smaller zone_start)")
     res = {"n_soil": len(soil["ids"]), "n_pan": len(soil["pan_ids"]), "n_straw": len(straw_groups),
            "n_straw_hinges": len(straw_joints),
-           "n_stubble": len(stub_ids), "n_facets": len(til.all_ids()), "dt_s": O.dt,
+           "n_stubble": len(stub_ids) + (len(jam.events) if jam is not None else 0),
+           "stubble_jammed": jam.events if jam is not None else [],
+           "stubble_jammed_n": len(jam.events) if jam is not None else 0, "n_facets": len(til.all_ids()), "dt_s": O.dt,
            "steps": n_steps, "duration_s": t_end, "bonds_initial": bonds0,
            "straw_hinges_initial": hinges0,
            "wall_tillage_s": wall_run, "probe_cost_s": prb.cost,
+           "contact_trace_cost_s": trace.cost if trace is not None else 0.0,
            "particle_steps_per_s": n_bodies_dyn * n_steps / max(wall_run, 1e-9),
            "n_spheres": n_spheres, "clumps_escaped": escaped, "soil_escaped": soil_out,
            "n_soil_anchored": len(anchored),
