@@ -38,12 +38,19 @@ def main(argv=None):
         rec_path = run / "record.json"
         if not rec_path.exists():
             raise ValueError(f"{rec_path}: missing (give a tillage run folder)")
-        z_surface = json.loads(rec_path.read_text())["results"].get("surface_height_m")
+        results = json.loads(rec_path.read_text())["results"]
+        z_surface = results.get("surface_height_m")
         if z_surface is None:
             raise ValueError(f"{rec_path}: results have no surface_height_m (not a tillage run?)")
         sim = trajectories.load_run(run / "stubble_traj.csv")
         if not sim:
             raise ValueError(f"{run / 'stubble_traj.csv'}: no stubble was tracked (stubble 0?)")
+        # a stubble the run took out jammed between the blades (probes.StubbleJam) rode the
+        # rotor and then vanished: no trajectory to compare with a recorded one
+        jammed = {f"stubble_{int(e['stubble'])}" for e in results.get("stubble_jammed", [])}
+        sim = {k: v for k, v in sim.items() if k not in jammed}
+        if not sim:
+            raise ValueError(f"{run}: every tracked stubble jammed ({len(jammed)})")
         recorded = {Path(p).stem: trajectories.load_recording(p) for p in args.recorded}
     except (ValueError, FileNotFoundError, KeyError) as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -71,7 +78,8 @@ def main(argv=None):
         ax.legend(fontsize=6)
     plots.save(fig, out / "fig_trajectories.png")
     counts = scen["scenario"].value_counts().to_dict()
-    print(f"[trajectories] {len(sim)} simulated stubbles: {counts}")
+    print(f"[trajectories] {len(sim)} simulated stubbles: {counts}"
+          + (f"; {len(jammed)} jammed between the blades, left out" if jammed else ""))
     for _, row in comp.iterrows():
         print(f"   {row['recorded']}: {row['scenario']}, best {row['simulated']}, rho_xz {row['rho_xz']:.3f} "
               f"(x {row['rho_x']:.3f}, z {row['rho_z']:.3f}, n {row['n']})")

@@ -341,4 +341,4 @@ def test_a_stubble_squeezed_between_tiller_facets_is_taken_out(tmp_path):
     assert len(res["events"]) == 1
     ev = res["events"][0]
     assert ev["against"] == "frame" and ev["overlap_mm"] >= 3.0
-    assert 0.030 <= ev["t_s"] <= 0.040
+    assert 0.035 <= ev["t_s"] <= 0.038

@@ -102,3 +102,26 @@ def test_compare_script_pairs_a_recording_with_its_scenario(tmp_path, capsys):
     bad.write_text("t,x\n0,1\n")
     assert cmp.main([str(run), str(bad)]) == 2
     assert "no column for z" in capsys.readouterr().err
+
+
+def test_compare_script_leaves_out_a_stubble_the_run_took_out_jammed(tmp_path, capsys):
+    """A stubble the scene removed jammed between the blades (results stubble_jammed) rode the
+    rotor: it is neither classified nor paired with a recording, even when it would rank best."""
+    import importlib.util
+    import json
+    from paddydem import paths
+    spec = importlib.util.spec_from_file_location("cmp", paths.SCRIPTS / "compare_stubble_trajectories.py")
+    cmp = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(cmp)
+    run = _fake_run(tmp_path)
+    (run / "record.json").write_text(json.dumps({"results": {
+        "surface_height_m": 0.0, "stubble_jammed": [{"t_s": 0.5, "stubble": 12, "against": "front"}]}}))
+    tr = thrown()
+    rec = tmp_path / "video_1.csv"
+    pd.DataFrame({"t": tr["t"], "x": tr["x"], "z": tr["z"]}).to_csv(rec, index=False)
+    assert cmp.main([str(run), str(rec)]) == 0
+    scen = pd.read_csv(run / "trajectory_scenarios.csv")["stubble"].tolist()
+    assert scen == ["stubble_11"]
+    comp = pd.read_csv(run / "trajectory_comparison.csv")
+    assert comp.loc[0, "simulated"] != "stubble_12"
+    assert "1 jammed between the blades, left out" in capsys.readouterr().out
