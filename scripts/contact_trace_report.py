@@ -35,7 +35,7 @@ def dominant_period(t, soil_torque, window, dt):
 
     >>> t = np.arange(400) * 1e-4
     >>> y = 50 + 300 * np.cos(np.pi * np.arange(400))          # flips sign every step
-    >>> dominant_period(t, y, (0.0, 1.0), 1e-4)
+    >>> round(dominant_period(t, y, (0.0, 1.0), 1e-4), 1)
     2.0
     >>> y = 50 + 300 * np.sin(2 * np.pi * np.arange(400) / 10)  # 10-step vibration
     >>> round(dominant_period(t, y, (0.0, 1.0), 1e-4), 1)

@@ -196,9 +196,12 @@ class StubbleJam:
     contact of the stubble on steel needs ~300 N (9,000 g on the 3.25 g clump) for half a
     radius, so no stubble that is only struck gets there."""
 
-    def __init__(self, tiller, stubble_ids, overlap_frac, echo=print):
+    def __init__(self, tiller, stubble_ids, overlap_frac, reach=None, echo=print):
         self.tiller, self.ids = tiller, stubble_ids      # the scene's list: removed in place
         self.overlap_frac = float(overlap_frac)
+        # only clumps whose centre is within `reach` [m] of a shaft axis are opened (a jam
+        # needs the blades; most of the time the stubbles lie in the soil far from them)
+        self.reach = reach
         self.events = []
         self.echo = echo
         self.cost = 0.0
@@ -207,7 +210,14 @@ class StubbleJam:
         from yade import O
         c0 = time.time()
         tt = O.time - self.tiller.t0
-        for cid, m, f, ov in jammed_members(self.ids, self.tiller.all_ids(), self.overlap_frac):
+        near = self.ids
+        if self.reach is not None:
+            centres = [s.centre(tt) for s in self.tiller.shafts if not s.lifted]
+            near = [cid for cid in self.ids
+                    if any(math.hypot(O.bodies[cid].state.pos[0] - c[0],
+                                      O.bodies[cid].state.pos[2] - c[2]) < self.reach
+                           for c in centres)]
+        for cid, m, f, ov in jammed_members(near, self.tiller.all_ids(), self.overlap_frac):
             pos = O.bodies[cid].state.pos
             part = next((s.name for s in self.tiller.shafts if f in s.ids), "frame")
             self.events.append({"t_s": tt, "stubble": cid, "x_m": pos[0], "z_m": pos[2],

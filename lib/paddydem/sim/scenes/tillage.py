@@ -276,7 +276,8 @@ def _run_once(params, run_rec, dt_scale=1.0):
     if p["stubble_jam_overlap"] > 0 and stub_ids:
         # stub_ids is shared: a jammed stubble leaves it (and the trajectory probe's list)
         prb.stubble_ids = stub_ids
-        jam = probes.StubbleJam(til, stub_ids, p["stubble_jam_overlap"], echo=echo)
+        # reach: the blade circle plus the stubble's own size (0.10 m stem, 0.08 m root)
+        jam = probes.StubbleJam(til, stub_ids, p["stubble_jam_overlap"], reach=R + 0.15, echo=echo)
         builtins._paddydem_jam = jam
         O.engines = O.engines + [PyRunner(command="_paddydem_jam()", iterPeriod=p["probe_period"],
                                           dead=True, label="stubble_jam")]
@@ -399,6 +400,7 @@ def _run_once(params, run_rec, dt_scale=1.0):
            "straw_hinges_initial": hinges0,
            "wall_tillage_s": wall_run, "probe_cost_s": prb.cost,
            "contact_trace_cost_s": trace.cost if trace is not None else 0.0,
+           "stubble_jam_cost_s": jam.cost if jam is not None else 0.0,
            "particle_steps_per_s": n_bodies_dyn * n_steps / max(wall_run, 1e-9),
            "n_spheres": n_spheres, "clumps_escaped": escaped, "soil_escaped": soil_out,
            "n_soil_anchored": len(anchored),
