@@ -155,7 +155,9 @@ def rate_exponents_table(out):
         L += ["", f"Torque rattle (`tillage_metrics.torque_rattle` > {tm.RATTLE_LIMIT} on a shaft): "
               f"{len(bad)} of {len(resp)} runs ({', '.join(bad)}). A body vibrating against the "
               "blades adds what its contact dissipates to their power; they stay in the analysis "
-              "above, flagged here."]
+              "above, flagged here. (Traced on 2026-12-18: a stubble wedged between two flanges' "
+              "blades; runs with `stubble_jam_overlap` > 0 take such a stubble out, column "
+              "'stubble jammed' below.)"]
     return L + [""]
 
 
@@ -177,6 +179,7 @@ def rattling_runs(out, resp):
 #: per-run indicators shown in the report beside the two responses (results keys of the scene)
 INDICATORS = [("r.power_front_0.9m_kW", "P front kW"), ("r.power_rear_0.9m_kW", "P rear kW"),
               ("r.torque_rattle_front", "rattle front"), ("r.torque_rattle_rear", "rattle rear"),
+              ("r.stubble_jammed_n", "stubble jammed"),
               ("r.straw_burial_rate_tracked_pct", "M tracked %"), ("r.straw_left_bin_n", "straw left bin"),
               ("r.flatness_mm", "K mm"), ("r.tillage_depth_mm", "depth mm"),
               ("r.soil_escaped", "soil escaped"), ("r.n_soil", "soil"), ("wall_time_s", "wall s")]
