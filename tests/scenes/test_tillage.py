@@ -342,3 +342,67 @@ def test_a_stubble_squeezed_between_tiller_facets_is_taken_out(tmp_path):
     ev = res["events"][0]
     assert ev["against"] == "frame" and ev["overlap_mm"] >= 3.0
     assert 0.035 <= ev["t_s"] <= 0.038
+
+
+TRACE_SUMS = """
+from yade import *
+from yade.wrapper import *
+from paddydem.sim import blades, probes
+import numpy as np
+O.reset()
+steel = O.materials.append(FrictMat(young=2e11, poisson=0.3, density=7865, frictionAngle=0.3))
+soil = O.materials.append(FrictMat(young=5e6, poisson=0.3, density=2400, frictionAngle=0.5))
+omega = 270 * 2 * math.pi / 60
+sh = blades.build_shaft("front", (0.0, 0.075, 0.0), omega, 0.0, 0.0, 0.15, steel)
+til = blades.Tiller(); til.shafts.append(sh)
+# loose grains on a grid in the lower half of the blade circle (none touching a blade at t = 0:
+# spheres too near a facet are dropped)
+grains = []
+for x in np.arange(-0.22, 0.221, 0.025):
+    for y in np.arange(0.012, 0.14, 0.025):
+        for z in np.arange(-0.24, -0.05, 0.025):
+            if math.hypot(x, z) > 0.08:
+                grains.append(utils.sphere((x, y, z), 0.01, material=soil))
+ids = O.bodies.append(grains)
+O.engines = [ForceResetter(), PyRunner(command="til.update(O.time)", iterPeriod=1),
+             InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()]),
+             # the scene's law for grain-blade contacts. (Cundall-Strack puts the torque of a
+             # facet contact at 2 sphere radii from the contact point, not at the facet: there
+             # utils.sumTorques over facets is not the torque about the shaft; measured)
+             InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()],
+                             [Ip2_FrictMat_FrictMat_MindlinPhys()], [Law2_ScGeom_MindlinPhys_Mindlin()])
+             ] + til.engines() + [NewtonIntegrator(damping=0.2, gravity=(0, 0, 0)),
+             PyRunner(command="trace(); record()", iterPeriod=1)]
+# grains overlapping a blade at the start would be thrown hard; take them out first
+O.dt = 2e-5
+O.step()
+hit = {i.id2 if i.id1 in sh.ids else i.id1 for i in O.interactions if i.isReal and (i.id1 in sh.ids or i.id2 in sh.ids)}
+for b in hit:
+    O.bodies.erase(b)
+trace = probes.ContactTrace(til, 1e-9, {soil: "soil"}, {f: "blade" for f in sh.ids})
+torque = {}
+def record():
+    torque[O.iter] = sh.torque(O.time + O.dt - til.t0)
+import builtins; builtins.til = til; builtins.trace = trace; builtins.record = record
+O.run(1500, True)
+sums = {}
+for row in trace.rows:
+    sums[row[1]] = sums.get(row[1], 0.0) + row[8]
+steps = sorted(k for k in sums if abs(torque.get(k, 0.0)) > 1e-3)
+json.dump({"n_steps": len(steps), "n_rows": len(trace.rows),
+           "pairs": [(sums[k], torque[k]) for k in steps]}, open(OUT, "w"))
+"""
+
+
+def test_contact_trace_shares_add_up_to_the_shaft_torque(tmp_path):
+    """probes.ContactTrace at a threshold of ~0 logs every blade contact; in each step the
+    logged torque shares add up to the shaft's torque from utils.sumTorques (the sign of the
+    force on a facet, id1 or id2, included), so the trace names the bodies that make it. Up to
+    1e-3: sumTorques takes each facet's force about its position after the step's move, the
+    trace about the contact point (omega R dt / R ~ 6e-4 of the torque)."""
+    res = _yade_script(tmp_path, TRACE_SUMS, timeout=200)
+    assert res["n_steps"] > 100, res["n_steps"]
+    err = [abs(a - b) for a, b in res["pairs"]]
+    scale = max(abs(b) for _, b in res["pairs"])
+    assert scale > 0.1
+    assert max(err) <= 1e-3 * scale

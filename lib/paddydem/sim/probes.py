@@ -74,6 +74,11 @@ class ContactTrace:
     of other shafts and of the frame the body touches in that step (a body squeezed between two
     blades, a blade and the tube or a blade and the hood shows it there).
 
+    A contact's share is (contact point - shaft axis) x (its force on the facet), about +y; the
+    contact's rolling couple (mu_r |F_n| R, < 0.1 N m) is left out. The shares of one step add
+    up to ``utils.sumTorques`` over the shaft's facets within 1e-3 under the scene's Hertz-Mindlin
+    law (tests/scenes/test_tillage.py).
+
     Cost: one force read per facet per step, plus the interactions of the facets that pass the
     threshold; a diagnostic, off by default (``contact_trace`` 0)."""
 
