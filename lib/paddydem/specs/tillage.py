@@ -150,8 +150,8 @@ PARAMS = [
           "seed 001 §2.2 (36 per 3 m2)", kind="int"),
     Param("stubble_jam_overlap", 0.5, "-", 0.0, 1.0, "a stubble with a member pushed deeper "
           "than this fraction of its radius into a blade, the tube or the frame is jammed "
-          "(wedged between two flanges' blades: it vibrates at the integrator's limit and the "
-          "shaft torque rattles) and is taken out of the run (results stubble_jammed); 0 = "
+          "(pinched by the blades, between two of them or against soil piled at a bin wall: "
+          "it vibrates at the integrator's limit and the shaft torque rattles) and is taken out of the run (results stubble_jammed); 0 = "
           "never (the studies frozen before 2026-12-18)", "numerical (traced: docs/tillage.md "
           "\"Torque rattle\"; ~300 N on the 3.25 g clump for half a radius)"),
     # --- mechanisms (zero = plain model) ---
