@@ -379,7 +379,7 @@ O.step()
 hit = {i.id2 if i.id1 in sh.ids else i.id1 for i in O.interactions if i.isReal and (i.id1 in sh.ids or i.id2 in sh.ids)}
 for b in hit:
     O.bodies.erase(b)
-trace = probes.ContactTrace(til, 1e-9, {soil: "soil"}, {f: "blade" for f in sh.ids})
+trace = probes.ContactTrace(til, 1e-9, {soil: "soil"})
 torque = {}
 def record():
     torque[O.iter] = sh.torque(O.time + O.dt - til.t0)

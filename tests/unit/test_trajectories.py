@@ -79,12 +79,18 @@ def _fake_run(tmp_path):
     return run
 
 
-def test_compare_script_pairs_a_recording_with_its_scenario(tmp_path, capsys):
+def _compare_script():
+    """scripts/compare_stubble_trajectories.py as a module."""
     import importlib.util
     from paddydem import paths
     spec = importlib.util.spec_from_file_location("cmp", paths.SCRIPTS / "compare_stubble_trajectories.py")
     cmp = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(cmp)
+    return cmp
+
+
+def test_compare_script_pairs_a_recording_with_its_scenario(tmp_path, capsys):
+    cmp = _compare_script()
     run = _fake_run(tmp_path)
     rng = np.random.default_rng(1)
     tr = thrown()
@@ -107,12 +113,8 @@ def test_compare_script_pairs_a_recording_with_its_scenario(tmp_path, capsys):
 def test_compare_script_leaves_out_a_stubble_the_run_took_out_jammed(tmp_path, capsys):
     """A stubble the scene removed jammed between the blades (results stubble_jammed) rode the
     rotor: it is neither classified nor paired with a recording, even when it would rank best."""
-    import importlib.util
     import json
-    from paddydem import paths
-    spec = importlib.util.spec_from_file_location("cmp", paths.SCRIPTS / "compare_stubble_trajectories.py")
-    cmp = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(cmp)
+    cmp = _compare_script()
     run = _fake_run(tmp_path)
     (run / "record.json").write_text(json.dumps({"results": {
         "surface_height_m": 0.0, "stubble_jammed": [{"t_s": 0.5, "stubble": 12, "against": "front"}]}}))

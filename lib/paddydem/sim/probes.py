@@ -86,16 +86,20 @@ class ContactTrace:
                "torque_share_Nm", "normal_force_N", "overlap_m", "radius_m", "axis_distance_m",
                "speed_m_s", "facets_this_shaft", "facets_other_shafts", "facets_frame")
 
-    def __init__(self, tiller, threshold, kinds, part_of):
+    def __init__(self, tiller, threshold, kinds):
         self.tiller, self.threshold = tiller, float(threshold)
         self.kinds = dict(kinds)            # material id -> name
-        self.part_of = dict(part_of)        # facet id -> "blade<k>" / "tube"
         self.rows = []
         self.cost = 0.0
-        self.owner = {}
+        self.owner = {}                     # facet id -> shaft index, -1 for the frame
+        self.part_of = {}                   # facet id -> "blade<k>" (of its shaft) / "tube"
         for k, s in enumerate(tiller.shafts):
             for i in s.ids:
                 self.owner[i] = k
+                self.part_of[i] = "tube"
+            for kb, bids in enumerate(s.blade_ids):
+                for i in bids:
+                    self.part_of[i] = f"blade{kb}"
         for i in tiller.frame_ids:
             self.owner[i] = -1
 

@@ -284,15 +284,7 @@ def _run_once(params, run_rec, dt_scale=1.0):
         jam_runner = O.engines[-1]
     trace = None
     if p["contact_trace"] > 0:
-        part_of = {}
-        for s_ in til.shafts:
-            for f in s_.ids:
-                part_of[f] = "tube"
-            for kb, bids in enumerate(s_.blade_ids):
-                for f in bids:
-                    part_of[f] = f"blade{kb}"
-        trace = probes.ContactTrace(til, p["contact_trace"], {v_: k_ for k_, v_ in mat.items()},
-                                    part_of)
+        trace = probes.ContactTrace(til, p["contact_trace"], {v_: k_ for k_, v_ in mat.items()})
         builtins._paddydem_trace = trace
         O.engines = O.engines + [PyRunner(command="_paddydem_trace()", iterPeriod=1, dead=True,
                                           label="contact_trace")]
