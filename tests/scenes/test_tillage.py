@@ -406,3 +406,57 @@ def test_contact_trace_shares_add_up_to_the_shaft_torque(tmp_path):
     scale = max(abs(b) for _, b in res["pairs"])
     assert scale > 0.1
     assert max(err) <= 1e-3 * scale
+
+
+STUBBLE_PULL = """
+from yade import *
+from yade.wrapper import *
+from paddydem.sim import clumps, probes
+import numpy as np
+res = {}
+for case, break_force, pull in (("hold", 20.0, 10.0), ("part", 20.0, 100.0), ("part_strong", 200.0, 100.0)):
+    O.reset()
+    stub = O.materials.append(FrictMat(young=1.76e7, poisson=0.4, density=120, frictionAngle=0.5))
+    cids, bonds = clumps.add_cuttable_stubble(clumps.stubble_spheres((0.0, 0.0), 0.0), stub)
+    O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb()]),
+                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D()],
+                                 [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(), Ip2_FrictMat_FrictMat_FrictPhys()],
+                                 [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(), Law2_ScGeom_FrictPhys_CundallStrack()]),
+                 NewtonIntegrator(damping=0.3, gravity=(0, 0, 0))]
+    O.dt = 3.65e-5
+    inter = clumps.bond_stubble_pieces([cids], [bonds], break_force, O.materials[stub].young, O.dt)
+    pairs = [(min(a, b), max(a, b)) for a, b, _, _ in bonds]
+    pulled = [tuple(sorted(b[:2])) for b in bonds if 1 in (b[2], b[3])]
+    for c in cids[:1] + cids[2:]:
+        O.bodies[c].state.blockedDOFs = "xyzXYZ"      # every piece but piece 1 held
+    x0 = O.bodies[cids[1]].state.pos
+    O.forces.setPermF(cids[1], Vector3(pull / math.sqrt(2), pull / math.sqrt(2), 0))   # outwards
+    O.run(3000, True)                                 # 0.11 s
+    res[case] = {"n_bonds": len(pairs), "intact": probes.intact_pairs(pairs),
+                 "pulled_bonds": len(pulled), "pulled_intact": probes.intact_pairs(pulled),
+                 "moved_mm": 1e3 * (O.bodies[cids[1]].state.pos - x0).norm(),
+                 "mass": sum(O.bodies[c].state.mass for c in cids), "n_pieces": len(cids),
+                 "speed": max(O.bodies[c].state.vel.norm() for c in cids)}
+json.dump(res, open(OUT, "w"))
+"""
+
+
+def test_a_cuttable_stubble_holds_below_its_break_force_and_parts_above(tmp_path):
+    """stubble_break_force (clumps.add_cuttable_stubble, bond_stubble_pieces): a stubble of 5
+    bonded pieces weighs the seed root's 3.25 g; a root quadrant pulled outwards (the other
+    pieces held) with half the break force stays bonded and moves < 1 mm; pulled with 5x it (more
+    than its 4 interfaces of break_force each can hold) it parts and flies off; a 10x stronger
+    stubble holds that pull and gives 10x as far as under the
+    10x smaller one (linear bonds). The bonds' stiffness is stable at the scene's step (no body runs
+    away)."""
+    res = _yade_script(tmp_path, STUBBLE_PULL, timeout=200)
+    hold, part, strong = res["hold"], res["part"], res["part_strong"]
+    for r in res.values():
+        assert r["n_pieces"] == 5 and r["mass"] == pytest.approx(3.25e-3, rel=0.01)
+        assert r["n_bonds"] > 40 and r["pulled_bonds"] > 10
+    assert hold["intact"] == hold["n_bonds"] and hold["moved_mm"] < 1.0 and hold["speed"] < 0.5
+    assert part["pulled_intact"] == 0 and part["moved_mm"] > 50.0
+    assert part["intact"] == part["n_bonds"] - part["pulled_bonds"]   # only piece 1's bonds broke
+    # held by the same elastic bonds: 10x the pull, 10x the give
+    assert strong["intact"] == strong["n_bonds"]
+    assert strong["moved_mm"] == pytest.approx(10.0 * hold["moved_mm"], rel=0.2)

@@ -261,19 +261,28 @@ def bond_straw_joints(joints, compliance, young, radius=STRAW_R):
     limit, and its rest overlap as the zero of the normal force (``unp``). Call after
     ``O.engines`` is set (``utils.createInteraction`` uses its dispatchers) and before the first
     step (else the overlap has already been met by a Hertz contact)."""
+    kn, ks, kr = straw_joint_stiffness(compliance, young, radius)
+    return _cohesive_pairs(joints, young, lambda a, b: dict(
+        kn=kn, ks=ks, kr=kr, ktw=0.0, momentRotationLaw=True, normalAdhesion=1e30,
+        shearAdhesion=1e30, maxRollPl=-1.0, maxTwistPl=-1.0, fragile=False))
+
+
+def _cohesive_pairs(pairs, young, props):
+    """Bond each member pair (a, b) of ``pairs`` by a ``CohFrictPhys`` made by YADE's own Ip2,
+    then set ``props(a, b)`` (a dict of its attributes) on it, with the pair's present distance
+    as the rest position (``unp``: no force at creation); returns the interactions."""
     from yade import O, utils
     from yade.wrapper import CohFrictMat
     _bond_soil_as_new_contacts()
-    kn, ks, kr = straw_joint_stiffness(compliance, young, radius)
     # the CohFrictPhys must be made by YADE's own Ip2 (so C++ owns it): one made in Python is
     # freed by C++ without the GIL when its interaction goes, which aborts the process
     # (measured: "PyThreadState_Get ... GIL is released" in a tillage run). The two spheres
     # borrow a CohFrictMat for the creation only; the Ip2 is not run again on a live contact.
     tmp = O.materials[O.materials.append(CohFrictMat(young=young, poisson=0.3, density=1.0,
                                                      isCohesive=False, momentRotationLaw=True,
-                                                     label="straw_hinge_tmp"))]
+                                                     label="bond_tmp"))]
     out = []
-    for a, b in joints:
+    for a, b in pairs:
         mats = (O.bodies[a].material, O.bodies[b].material)
         O.bodies[a].material = O.bodies[b].material = tmp
         if O.interactions.has(a, b):
@@ -281,11 +290,10 @@ def bond_straw_joints(joints, compliance, young, radius=STRAW_R):
         i = utils.createInteraction(a, b)
         O.bodies[a].material, O.bodies[b].material = mats
         ph = i.phys
-        for name, value in dict(kn=kn, ks=ks, kr=kr, ktw=0.0, momentRotationLaw=True,
-                                normalAdhesion=1e30, shearAdhesion=1e30, maxRollPl=-1.0,
-                                maxTwistPl=-1.0, fragile=False, cohesionBroken=False,
-                                initCohesion=False, tangensOfFrictionAngle=0.0,
-                                unp=i.geom.penetrationDepth).items():
+        values = dict(cohesionBroken=False, initCohesion=False, tangensOfFrictionAngle=0.0,
+                      unp=i.geom.penetrationDepth)
+        values.update(props(a, b))
+        for name, value in values.items():
             setattr(ph, name, value)
         out.append(i)
     return out
@@ -347,3 +355,113 @@ def add_stubble(spheres, material, color=(0.2, 0.7, 0.2)):
     b.state.mass = ROOT_MASS
     b.state.inertia = b.state.inertia * f
     return cid
+
+
+# ---- cuttable stubble (mechanism ``stubble_break_force`` of the tillage scene) ----------------
+# 0 = the rigid clump of add_stubble. Seed 001 keeps the root whole (§4 leaves breakage out);
+# in the field the blades cut stems and tear roots, and a rigid 90 mm root wedged between two
+# flanges' blades jams there (docs/tillage.md "Torque rattle").
+STUBBLE_AXIS_R = 0.003       # members nearer the stem axis than this belong to the stem piece [m]
+STUBBLE_BOND_REACH = 1.25    # members of two pieces closer than this x (r1 + r2) are bonded [-]
+
+
+def stubble_pieces(centres, axis_radius=STUBBLE_AXIS_R):
+    """Piece of each member of a stubble (centres relative to its stem axis [m]): 0 = the stem
+    and the root's axis (members within ``axis_radius`` of it), 1-4 = the root ball's four
+    quadrants by azimuth. Each piece is at most 45 mm wide, half the root ball, so a torn
+    stubble passes between two flanges' blades (75 mm apart) that the whole one jams between.
+
+    >>> pts, _ = stubble_template()
+    >>> [int(n) for n in np.bincount(stubble_pieces(pts))]
+    [21, 25, 19, 24, 20]
+    """
+    p = np.asarray(centres, float)
+    axial = np.hypot(p[:, 0], p[:, 1]) < axis_radius
+    quadrant = 1 + np.minimum((np.mod(np.arctan2(p[:, 1], p[:, 0]), 2 * math.pi)
+                               // (0.5 * math.pi)).astype(int), 3)
+    return np.where(axial, 0, quadrant)
+
+
+def stubble_bond_pairs(centres, radii, pieces, reach=STUBBLE_BOND_REACH):
+    """[(i, j)] member pairs (i < j) of different pieces whose centres are closer than
+    ``reach`` x (r_i + r_j): every overlapping pair (else its Hertz contact would push the
+    pieces apart at the first step) and the near neighbours across a gap."""
+    p, r = np.asarray(centres, float), np.asarray(radii, float)
+    d = np.linalg.norm(p[:, None, :] - p[None, :, :], axis=2)
+    near = (d < reach * (r[:, None] + r[None, :])) & (pieces[:, None] != pieces[None, :])
+    return [(int(i), int(j)) for i, j in zip(*np.nonzero(np.triu(near, 1)))]
+
+
+def add_cuttable_stubble(spheres, material, color=(0.2, 0.7, 0.2)):
+    """Append one stubble as the pieces of :func:`stubble_pieces`, each a rigid clump, their
+    masses and inertias scaled together to the seed root's mass (as :func:`add_stubble` does);
+    returns (piece clump ids, stem piece first; bonds [(member id, member id, piece, piece)]),
+    the bonds for :func:`bond_stubble_pieces`."""
+    from yade import O, utils
+    sph = np.asarray(spheres, float)
+    rel = sph[:, :3] - np.array([sph[0, 0], sph[0, 1], 0.0])     # member 0 is on the stem axis
+    piece = stubble_pieces(rel)
+    cids, member = [], {}
+    for k in range(int(piece.max()) + 1):
+        idx = np.flatnonzero(piece == k)
+        cid, mids = O.bodies.appendClumped(
+            [utils.sphere(tuple(sph[i, :3]), float(sph[i, 3]), material=material, color=color)
+             for i in idx], discretization=10)
+        cids.append(cid)
+        member.update(zip(idx.tolist(), mids))
+    f = ROOT_MASS / sum(O.bodies[c].state.mass for c in cids)
+    for c in cids:
+        st = O.bodies[c].state
+        st.mass *= f
+        st.inertia = st.inertia * f
+    bonds = [(member[i], member[j], int(piece[i]), int(piece[j]))
+             for i, j in stubble_bond_pairs(sph[:, :3], sph[:, 3], piece)]
+    return cids, bonds
+
+
+def stubble_bond_stiffness(n_bonds, mass, dt, safety=0.5):
+    """Normal and shear stiffness [N/m] of each bond of a stubble piece of ``mass`` [kg] held
+    by ``n_bonds`` bonds: the piece's bond oscillation sqrt(2 n k / m) (two free pieces: the
+    reduced mass is at least half the lighter one) kept at ``safety`` / ``dt``, the margin of
+    the straw hinges. The bonds hold the pieces together until they break; their stiffness
+    (~2e3 N/m per bond at dt 3.65e-5 s) only sets how far a piece gives (0.4 mm under 20 N).
+
+    >>> round(stubble_bond_stiffness(20, 5e-4, 3.65e-5))
+    2346
+    """
+    return safety ** 2 * mass / (2.0 * n_bonds * dt ** 2)
+
+
+def bond_stubble_pieces(pieces, bonds, break_force, young, dt):
+    """Bond the pieces of each stubble; returns the interactions.
+
+    ``pieces``: per stubble, its piece clump ids; ``bonds``: per stubble, the list that
+    :func:`add_cuttable_stubble` returned. Two pieces part at ``break_force`` [N]: the bonds
+    between them share it (each a ``CohFrictPhys`` of tensile and shear strength break_force /
+    their number, fragile: it breaks at the first of the two and is then a frictionless
+    contact until the spheres separate). Stiffness: :func:`stubble_bond_stiffness` for the
+    lightest piece and the most bonded one of each stubble."""
+    from yade import O
+    if break_force <= 0:
+        raise ValueError("a cuttable stubble needs break_force > 0 (0 = the rigid clump)")
+    out = []
+    for cids, bl in zip(pieces, bonds):
+        if not bl:
+            continue
+        per_interface, per_piece = {}, {}
+        for _, _, pa, pb in bl:
+            key = (min(pa, pb), max(pa, pb))
+            per_interface[key] = per_interface.get(key, 0) + 1
+            per_piece[pa] = per_piece.get(pa, 0) + 1
+            per_piece[pb] = per_piece.get(pb, 0) + 1
+        k = stubble_bond_stiffness(max(per_piece.values()),
+                                   min(O.bodies[c].state.mass for c in cids), dt)
+        strength = {key: break_force / n for key, n in per_interface.items()}
+        piece_of = {}
+        for a, b, pa, pb in bl:
+            piece_of[(a, b)] = (min(pa, pb), max(pa, pb))
+        out += _cohesive_pairs([(a, b) for a, b, _, _ in bl], young, lambda a, b: dict(
+            kn=k, ks=k, kr=0.0, ktw=0.0, momentRotationLaw=False,
+            normalAdhesion=strength[piece_of[(a, b)]], shearAdhesion=strength[piece_of[(a, b)]],
+            fragile=True))
+    return out

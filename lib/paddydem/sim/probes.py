@@ -203,10 +203,14 @@ class StubbleJam:
     rotor. Called every few steps, this removes every stubble with a member pushed deeper than
     ``overlap_frac`` x its radius into a tiller facet, and records when and where. A Hertz
     contact of the stubble on steel needs ~300 N (9,000 g on the 3.25 g clump) for half a
-    radius, so no stubble that is only struck gets there."""
+    radius, so no stubble that is only struck gets there.
 
-    def __init__(self, tiller, stubble_ids, overlap_frac, reach=None, echo=print):
+    ``stubble_ids``: the stubble bodies (a cuttable stubble's pieces each); a removed body
+    leaves this list, and ``tracked`` (the trajectory probe's list) if it is there."""
+
+    def __init__(self, tiller, stubble_ids, overlap_frac, reach=None, echo=print, tracked=None):
         self.tiller, self.ids = tiller, stubble_ids      # the scene's list: removed in place
+        self.tracked = tracked if tracked is not None else []
         self.overlap_frac = float(overlap_frac)
         # only clumps whose centre is within `reach` [m] of a shaft axis are opened (a jam
         # needs the blades; most of the time the stubbles lie in the soil far from them)
@@ -235,6 +239,8 @@ class StubbleJam:
                       f"(a member {1e3 * ov:.1f} mm into a facet); taken out of the run")
             O.bodies.erase(cid, True)
             self.ids.remove(cid)
+            if cid in self.tracked and self.tracked is not self.ids:
+                self.tracked.remove(cid)
         self.cost += time.time() - c0
 
 

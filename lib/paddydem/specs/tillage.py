@@ -165,6 +165,13 @@ PARAMS = [
           "N m2), crushed or wet straw 10-1000. Stiff hinges shorten the time step "
           "(clumps.hinge_time_step: 1.9e-5 s at 1)", "mechanism switch (clumps.py)",
           mechanism=True),
+    Param("stubble_break_force", 0.0, "N", 0.0, 1e4, "cuttable root stubble: each stubble is "
+          "5 rigid pieces (the stem with the root's axis, the root ball's 4 quadrants) bonded "
+          "together, and two pieces part when the force between them passes this (tension or "
+          "shear; clumps.bond_stubble_pieces); 0 = the rigid clump. The rigid 90 mm root jams "
+          "between two flanges' blades (stubble_jam_overlap); a torn one passes", "mechanism "
+          "switch (seed 001 §4 leaves stubble breakage out; no measured value adopted)",
+          mechanism=True),
     Param("rate_dependence", 0.0, "-", 0.0, 1.0, "bond strength gain per decade of blade-tip "
           "speed above 1 m/s", "mechanism switch (clay strength ~ log strain rate)", mechanism=True),
     # --- run and probes ---

@@ -227,7 +227,19 @@ def _run_once(params, run_rec, dt_scale=1.0):
         inertia_floor=p["straw_inertia_floor"])
     # every straw body (segments of a flexible straw): escape counts, rolling-stiffness cap
     straw_ids = [cid for g in straw_groups for cid in g]
-    stub_ids = [clumps.add_stubble(st, mat["stubble"]) for st in stub_sph]
+    # stub_ids: one body per stubble, the one its trajectory follows (a cuttable stubble's stem
+    # piece); stub_bodies: every stubble body (checks, escapes, the jam guard)
+    stub_pieces, stub_bonds = [], []
+    if p["stubble_break_force"] > 0:
+        for st in stub_sph:
+            cids, bl = clumps.add_cuttable_stubble(st, mat["stubble"])
+            stub_pieces.append(cids)
+            stub_bonds.append(bl)
+        stub_ids = [c[0] for c in stub_pieces]
+        stub_bodies = [c for cs in stub_pieces for c in cs]
+    else:
+        stub_ids = [clumps.add_stubble(st, mat["stubble"]) for st in stub_sph]
+        stub_bodies = list(stub_ids)
     if straw_ids or stub_ids:
         O.dt *= p["clump_dt_scale"]
     if straw_joints:
@@ -259,7 +271,7 @@ def _run_once(params, run_rec, dt_scale=1.0):
                                             bonded=tuple(bonded), fixer_period=p["fixer_period"],
                                             wall_surface_energy=p["blade_adhesion"],
                                             wall_names=("steel", "side_wall"), adhesive_walls=("steel",))
-    kr_cap = soften_clump_rolling(extra, mat, O.dt, [straw_ids, stub_ids], loop)
+    kr_cap = soften_clump_rolling(extra, mat, O.dt, [straw_ids, stub_bodies], loop)
     builtins._paddydem_tiller = til
     n_steps = int(math.ceil(t_end / O.dt))
     prb = probes.Probes(til, stub_ids, p["traj_period"], n_steps, 0.0, echo=echo)
@@ -274,10 +286,12 @@ def _run_once(params, run_rec, dt_scale=1.0):
     probe_runner = O.engines[-1 - len(extra)]
     jam = None
     if p["stubble_jam_overlap"] > 0 and stub_ids:
-        # stub_ids is shared: a jammed stubble leaves it (and the trajectory probe's list)
+        # the lists are shared: a jammed stubble body leaves stub_bodies, and stub_ids (the
+        # trajectory probe's list) if it is one
         prb.stubble_ids = stub_ids
         # reach: the blade circle plus the stubble's own size (0.10 m stem, 0.08 m root)
-        jam = probes.StubbleJam(til, stub_ids, p["stubble_jam_overlap"], reach=R + 0.15, echo=echo)
+        jam = probes.StubbleJam(til, stub_bodies, p["stubble_jam_overlap"], reach=R + 0.15,
+                                echo=echo, tracked=stub_ids)
         builtins._paddydem_jam = jam
         O.engines = O.engines + [PyRunner(command="_paddydem_jam()", iterPeriod=p["probe_period"],
                                           dead=True, label="stubble_jam")]
@@ -295,10 +309,10 @@ def _run_once(params, run_rec, dt_scale=1.0):
         O.engines = O.engines + [VTKRecorder(fileName=str(run_rec.dir / "vtk" / "tillage-"),
                                              recorders=["spheres", "facets", "velocity"],
                                              virtPeriod=p["vtk_period"])]
-    if straw_joints:
+    if straw_joints or stub_bonds:
         if not any(f.__class__.__name__ == "Law2_ScGeom6D_CohFrictPhys_CohesionMoment"
                    for f in loop.lawDispatcher.functors):
-            # unbonded soil installs no cohesive law: the hinges need it
+            # unbonded soil installs no cohesive law: the hinges and stubble bonds need it
             from yade.wrapper import (Law2_ScGeom6D_CohFrictPhys_CohesionMoment,
                                       Ip2_CohFrictMat_CohFrictMat_CohFrictPhys)
             loop.lawDispatcher.functors = list(loop.lawDispatcher.functors) + [
@@ -306,14 +320,21 @@ def _run_once(params, run_rec, dt_scale=1.0):
                                                           useIncrementalForm=True)]
             loop.physDispatcher.functors = [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()] + list(
                 loop.physDispatcher.functors)
+    if straw_joints:
         clumps.bond_straw_joints(straw_joints, bending, O.materials[mat["straw"]].young)
+    stub_pairs = set()
+    if stub_bonds:
+        clumps.bond_stubble_pieces(stub_pieces, stub_bonds, p["stubble_break_force"],
+                                   O.materials[mat["stubble"]].young, O.dt)
+        stub_pairs = {tuple(sorted(b[:2])) for bl in stub_bonds for b in bl}
     til.set_dead(True)
     n_settle = max(2, int(p["settle_time"] / O.dt))
     O.run(n_settle, True)
     probes.check_finite(soil["ids"])
-    # soil bonds only: the straw hinges are intact CohFrictPhys bonds too
+    # soil bonds only: the straw hinges and stubble bonds are intact CohFrictPhys bonds too
     hinge_pairs = {tuple(sorted(j)) for j in straw_joints}
-    bonds_b = probes.intact_bonds()
+    bonds_b = probes.intact_bonds() - stub_pairs
+    stub_bonds0 = probes.intact_pairs(stub_pairs) if stub_pairs else 0
     bonds0 = len(bonds_b - hinge_pairs)
     hinges0 = len(bonds_b & hinge_pairs)
     if hinge_pairs and hinges0 < len(hinge_pairs):
@@ -341,7 +362,8 @@ def _run_once(params, run_rec, dt_scale=1.0):
     if jam is not None:
         jam_runner.dead = False
     t_run0 = time.time()
-    echo(f"[tillage] {len(soil['ids'])} soil spheres, {len(straw_groups)} straws, {len(stub_ids)} stubbles, "
+    echo(f"[tillage] {len(soil['ids'])} soil spheres, {len(straw_groups)} straws, {len(stub_ids)} stubbles"
+         f"{f' ({len(stub_bodies)} pieces)' if stub_pieces else ''}, "
          f"{len(til.all_ids())} facets, dt {O.dt:.3g} s, {n_steps} steps ({t_end:.3f} s)")
     chunk = max(100, n_steps // 40)
     done = 0
@@ -351,16 +373,16 @@ def _run_once(params, run_rec, dt_scale=1.0):
         done += k
         probes.check_finite(soil["ids"])
         # clumps too: a jammed stubble reached 500 m/s while every soil sphere stayed below 50
-        probes.check_finite(straw_ids + stub_ids, "straw or stubble")
+        probes.check_finite(straw_ids + stub_bodies, "straw or stubble")
         if hinge_pairs:
             n_h = probes.intact_pairs(hinge_pairs)
             if n_h < len(hinge_pairs):
                 echo(f"[tillage] t={O.time:.3f} s: {n_h} of {len(hinge_pairs)} straw hinges intact")
     wall_run = time.time() - t_run0
-    escaped = probes.escaped(straw_ids + stub_ids, (-1.0, L + 1.0), (-0.5, W + 0.5), (-0.5, 2.0))
+    escaped = probes.escaped(straw_ids + stub_bodies, (-1.0, L + 1.0), (-0.5, W + 0.5), (-0.5, 2.0))
     # soil that left the bin: before x = 0 (an open entry), over the walls or through the floor
     soil_out = probes.escaped(soil["ids"], (-0.0, L + 0.05), (-0.03, W + 0.03), (-0.03, 1.5))
-    n_bodies_dyn = len(soil["ids"]) + len(straw_ids) + len(stub_ids)
+    n_bodies_dyn = len(soil["ids"]) + len(straw_ids) + len(stub_bodies)
     n_spheres = sum(1 for b in O.bodies if b.shape.__class__.__name__ == "Sphere")
     til.stop()
     probe_runner.dead = True
@@ -385,7 +407,8 @@ def _run_once(params, run_rec, dt_scale=1.0):
              "no burial, flatness or depth (longer bin or smaller zone_start)")
     res = {"n_soil": len(soil["ids"]), "n_pan": len(soil["pan_ids"]), "n_straw": len(straw_groups),
            "n_straw_hinges": len(straw_joints),
-           "n_stubble": len(stub_ids) + (len(jam.events) if jam is not None else 0),
+           "n_stubble": len(stub_sph), "n_stubble_pieces": sum(len(c) for c in stub_pieces),
+           "stubble_bonds_initial": stub_bonds0,
            "stubble_jammed": jam.events if jam is not None else [],
            "stubble_jammed_n": len(jam.events) if jam is not None else 0,
            "n_facets": len(til.all_ids()), "dt_s": O.dt,
@@ -401,7 +424,8 @@ def _run_once(params, run_rec, dt_scale=1.0):
            "zone_x0_m": zone[0], "zone_x1_m": zone[1], "omega_rad_s": omega,
            "rotary_radius_m": R, "surface_height_m": H}
     res.update({f"eff.{k}": p[k] for k in PROFILES[p["profile"]]})
-    bonds_a = probes.intact_bonds()
+    bonds_a = probes.intact_bonds() - stub_pairs
+    res["stubble_bonds_final"] = probes.intact_pairs(stub_pairs) if stub_pairs else 0
     hinges1 = len(bonds_a & hinge_pairs)
     res["bonds_final"] = len(bonds_a) - hinges1
     res["straw_hinges_final"] = hinges1
