@@ -437,6 +437,11 @@ for case, break_force, pull in (("hold", 20.0, 10.0), ("part", 20.0, 100.0), ("p
                  "moved_mm": 1e3 * (O.bodies[cids[1]].state.pos - x0).norm(),
                  "mass": sum(O.bodies[c].state.mass for c in cids), "n_pieces": len(cids),
                  "speed": max(O.bodies[c].state.vel.norm() for c in cids)}
+    if case == "hold":
+        # the jam guard erases pieces: their bonds count as broken, without a crash
+        O.bodies.erase(cids[0], True)
+        res[case]["intact_after_erase"] = probes.intact_pairs(pairs)
+        res[case]["bonds_of_erased"] = sum(1 for b in bonds if 0 in (b[2], b[3]))
 json.dump(res, open(OUT, "w"))
 """
 
@@ -447,7 +452,7 @@ def test_a_cuttable_stubble_holds_below_its_break_force_and_parts_above(tmp_path
     pieces held) with half the break force stays bonded and moves < 1 mm; pulled with 5x it (more
     than its 4 interfaces of break_force each can hold) it parts and flies off; a 10x stronger
     stubble holds that pull and gives 10x as far as under the
-    10x smaller one (linear bonds). The bonds' stiffness is stable at the scene's step (no body runs
+    10x smaller one (linear bonds). Bonds of an erased piece count as broken. The bonds' stiffness is stable at the scene's step (no body runs
     away)."""
     res = _yade_script(tmp_path, STUBBLE_PULL, timeout=200)
     hold, part, strong = res["hold"], res["part"], res["part_strong"]
@@ -455,6 +460,7 @@ def test_a_cuttable_stubble_holds_below_its_break_force_and_parts_above(tmp_path
         assert r["n_pieces"] == 5 and r["mass"] == pytest.approx(3.25e-3, rel=0.01)
         assert r["n_bonds"] > 40 and r["pulled_bonds"] > 10
     assert hold["intact"] == hold["n_bonds"] and hold["moved_mm"] < 1.0 and hold["speed"] < 0.5
+    assert hold["intact_after_erase"] == hold["n_bonds"] - hold["bonds_of_erased"] > 0
     assert part["pulled_intact"] == 0 and part["moved_mm"] > 50.0
     assert part["intact"] == part["n_bonds"] - part["pulled_bonds"]   # only piece 1's bonds broke
     # held by the same elastic bonds: 10x the pull, 10x the give

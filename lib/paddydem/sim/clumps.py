@@ -424,7 +424,8 @@ def stubble_bond_stiffness(n_bonds, mass, dt, safety=0.5):
     by ``n_bonds`` bonds: the piece's bond oscillation sqrt(2 n k / m) (two free pieces: the
     reduced mass is at least half the lighter one) kept at ``safety`` / ``dt``, the margin of
     the straw hinges. The bonds hold the pieces together until they break; their stiffness
-    (~2e3 N/m per bond at dt 3.65e-5 s) only sets how far a piece gives (0.4 mm under 20 N).
+    (~2e3 N/m per bond at dt 3.65e-5 s) only sets how far a piece gives (a root quadrant, 32
+    bonds: 0.33 mm under 10 N, measured in the pull test).
 
     >>> round(stubble_bond_stiffness(20, 5e-4, 3.65e-5))
     2346
@@ -438,8 +439,10 @@ def bond_stubble_pieces(pieces, bonds, break_force, young, dt):
     ``pieces``: per stubble, its piece clump ids; ``bonds``: per stubble, the list that
     :func:`add_cuttable_stubble` returned. Two pieces part at ``break_force`` [N]: the bonds
     between them share it (each a ``CohFrictPhys`` of tensile and shear strength break_force /
-    their number, fragile: it breaks at the first of the two and is then a frictionless
-    contact until the spheres separate). Stiffness: :func:`stubble_bond_stiffness` for the
+    their number, fragile). A bond broken in tension is deleted at once (the spheres then meet
+    in a Hertz contact if they touch again); one broken in shear stays a frictionless contact
+    of the bond's stiffness in compression, deleted once the pair is stretched past its rest
+    distance. Stiffness: :func:`stubble_bond_stiffness` for the
     lightest piece and the most bonded one of each stubble."""
     from yade import O
     if break_force <= 0:

@@ -285,9 +285,12 @@ def _intact(i):
 
 def intact_pairs(pairs):
     """How many of the (id1, id2) pairs still have an intact bond (a CohFrictPhys interaction
-    whose cohesion is not broken)."""
+    whose cohesion is not broken). A pair with an erased body (a jammed stubble piece taken out)
+    counts as broken: ``O.interactions.has`` is not asked, it does not check that the bodies
+    still exist."""
     from yade import O
-    return sum(1 for a, b in pairs if O.interactions.has(a, b) and _intact(O.interactions[a, b]))
+    return sum(1 for a, b in pairs if O.bodies[a] is not None and O.bodies[b] is not None
+               and O.interactions.has(a, b) and _intact(O.interactions[a, b]))
 
 
 def check_finite(ids, what="soil"):
