@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "lib"))
 import numpy as np    # noqa: E402
 import pandas as pd   # noqa: E402
 
-from paddydem import tables   # noqa: E402
+from paddydem import tables, tillage_metrics as tm   # noqa: E402
 
 POINT = ["p.rear_offset_z", "p.rotation_speed", "p.forward_speed", "p.seed"]
 SHOWN = [("r.power_total_0.9m_kW", "PC_kW"), ("r.straw_burial_rate_pct", "M_pct"),
@@ -37,17 +37,8 @@ def load(study):
     missing = [c for c in ["description"] + POINT if c not in d.columns]
     if missing:
         raise ValueError(f"{f}: no column(s) {', '.join(missing)} (not a tillage study)")
-    d = d.set_index("description")
-    rattle = Path(study) / "torque_rattle.csv"
-    if rattle.is_file():
-        # studies frozen before the scene recorded the rattle index: scripts/torque_rattle.py's
-        # table, read off their stored torque series
-        r = pd.read_csv(rattle)
-        for shaft, g in r.groupby("shaft"):
-            col = f"r.torque_rattle_{shaft}"
-            if col not in d.columns:
-                d[col] = g.set_index("run")["rattle_index"].reindex(d.index)
-    return d
+    # studies frozen before the scene recorded the rattle index: read off their stored series
+    return tm.with_rattle_index(d, study).set_index("description")
 
 
 def paired(before, after):

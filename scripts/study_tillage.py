@@ -163,17 +163,11 @@ def rate_exponents_table(out):
 
 def rattling_runs(out, resp):
     """Boolean Series over ``resp`` (responses.csv rows): a shaft's torque window rattled
-    (``tillage_metrics.torque_rattle`` above ``RATTLE_LIMIT``). From the records' own
-    ``torque_rattle_<shaft>`` (runs since 2026-12-17 e), else from ``torque_rattle.csv`` in the
-    study folder (``scripts/torque_rattle.py`` on older runs' series); all False without either."""
+    (``tillage_metrics.torque_rattle`` above ``RATTLE_LIMIT``), by the index of
+    ``tillage_metrics.with_rattle_index``; all False without one."""
+    resp = tm.with_rattle_index(resp, out)
     cols = [c for c in resp.columns if c.startswith("r.torque_rattle_")]
-    if cols:
-        return (resp[cols].astype(float) > tm.RATTLE_LIMIT).any(axis=1)
-    f = out / "torque_rattle.csv"
-    if f.is_file():
-        bad = set(pd.read_csv(f).query("rattling")["run"])
-        return resp["description"].isin(bad)
-    return pd.Series(False, index=resp.index)
+    return (resp[cols].astype(float) > tm.RATTLE_LIMIT).any(axis=1)
 
 
 #: per-run indicators shown in the report beside the two responses (results keys of the scene)

@@ -31,6 +31,8 @@ Definitions (seed 001 = Zhang et al. 2025, IJABE 18(5): 171-180)
   of flange pitches. Side walls of the slice add wall friction that the full shaft does not see
   at its interior flanges: the scaled value is an estimate (docs/tillage.md).
 """
+from pathlib import Path
+
 import numpy as np
 
 from paddydem import fieldstats
@@ -316,6 +318,24 @@ def torque_rattle(t, soil_torque, window):
     mean = abs(float(x.mean()))
     d2 = np.diff(x, 2)
     return float(np.sqrt(np.mean(d2 * d2)) / mean) if mean > 0 else float("inf")
+
+
+def with_rattle_index(resp, study_dir):
+    """A study's responses (``responses.csv`` rows with a ``description`` column) with every
+    shaft's rattle index as ``r.torque_rattle_<shaft>``: the records' own (runs since
+    2026-12-17 e), else read from ``torque_rattle.csv`` in ``study_dir`` (columns run, shaft,
+    rattle_index: ``scripts/torque_rattle.py`` on the stored torque series of older studies);
+    unchanged without either. A run the table lacks gets NaN."""
+    import pandas as pd
+    f = Path(study_dir) / "torque_rattle.csv"
+    if not f.is_file():
+        return resp
+    out = resp.copy()
+    for shaft, g in pd.read_csv(f).groupby("shaft"):
+        col = f"r.torque_rattle_{shaft}"
+        if col not in out.columns:
+            out[col] = out["description"].map(g.set_index("run")["rattle_index"])
+    return out
 
 
 def scale_to_shaft(value, n_blades_slice, n_blades_full):
