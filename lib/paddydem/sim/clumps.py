@@ -368,8 +368,9 @@ STUBBLE_BOND_REACH = 1.25    # members of two pieces closer than this x (r1 + r2
 def stubble_pieces(centres, axis_radius=STUBBLE_AXIS_R):
     """Piece of each member of a stubble (centres relative to its stem axis [m]): 0 = the stem
     and the root's axis (members within ``axis_radius`` of it), 1-4 = the root ball's four
-    quadrants by azimuth. Each piece is at most 45 mm wide, half the root ball, so a torn
-    stubble passes between two flanges' blades (75 mm apart) that the whole one jams between.
+    quadrants by azimuth. Each piece is at most 45 mm across, half the root ball: narrower than
+    the 75 mm between two flanges' blades, which the whole root wedges between. (Measured in
+    a study run: the pieces still jam. data/tillage/cut_stubble_2026-12-18/)
 
     >>> pts, _ = stubble_template()
     >>> [int(n) for n in np.bincount(stubble_pieces(pts))]
