@@ -359,8 +359,9 @@ def add_stubble(spheres, material, color=(0.2, 0.7, 0.2)):
 
 # ---- cuttable stubble (mechanism ``stubble_break_force`` of the tillage scene) ----------------
 # 0 = the rigid clump of add_stubble. Seed 001 keeps the root whole (§4 leaves breakage out);
-# in the field the blades cut stems and tear roots, and a rigid 90 mm root wedged between two
-# flanges' blades jams there (docs/tillage.md "Torque rattle").
+# in the field the blades cut stems and tear roots. A rigid stubble wedges between the blades of
+# two flanges (docs/tillage.md "Torque rattle"); with this split it is the stem piece, a rigid
+# 100 mm column, that still wedges there (traced: data/tillage/cut_stubble_2026-12-18/).
 STUBBLE_AXIS_R = 0.003       # members nearer the stem axis than this belong to the stem piece [m]
 STUBBLE_BOND_REACH = 1.25    # members of two pieces closer than this x (r1 + r2) are bonded [-]
 
