@@ -451,9 +451,9 @@ def test_a_cuttable_stubble_holds_below_its_break_force_and_parts_above(tmp_path
     bonded pieces weighs the seed root's 3.25 g; a root quadrant pulled outwards (the other
     pieces held) with half the break force stays bonded and moves < 1 mm; pulled with 5x it (more
     than its 4 interfaces of break_force each can hold) it parts and flies off; a 10x stronger
-    stubble holds that pull and gives 10x as far as under the
-    10x smaller one (linear bonds). Bonds of an erased piece count as broken. The bonds' stiffness is stable at the scene's step (no body runs
-    away)."""
+    stubble holds that pull and gives 10x as far as under the 10x smaller one (linear bonds).
+    Bonds of an erased piece count as broken. The bonds' stiffness is stable at the scene's step
+    (no body runs away)."""
     res = _yade_script(tmp_path, STUBBLE_PULL, timeout=200)
     hold, part, strong = res["hold"], res["part"], res["part_strong"]
     for r in res.values():

@@ -168,9 +168,9 @@ PARAMS = [
     Param("stubble_break_force", 0.0, "N", 0.0, 1e4, "cuttable root stubble: each stubble is "
           "5 rigid pieces (the stem with the root's axis, the root ball's 4 quadrants) bonded "
           "together, and two pieces part when the force between them passes this (tension or "
-          "shear; clumps.bond_stubble_pieces); 0 = the rigid clump. The rigid 90 mm root jams "
-          "between two flanges' blades (stubble_jam_overlap); in one study run the pieces jammed "
-          "too (data/tillage/cut_stubble_2026-12-18/)", "mechanism "
+          "shear; clumps.bond_stubble_pieces); 0 = the rigid clump. A rigid stubble jams between "
+          "two flanges' blades (stubble_jam_overlap); in one study run the pieces jammed too, "
+          "the rigid 100 mm stem piece as the wedge (data/tillage/cut_stubble_2026-12-18/)", "mechanism "
           "switch (seed 001 §4 leaves stubble breakage out; no measured value adopted)",
           mechanism=True),
     Param("rate_dependence", 0.0, "-", 0.0, 1.0, "bond strength gain per decade of blade-tip "

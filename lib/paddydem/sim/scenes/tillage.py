@@ -333,8 +333,9 @@ def _run_once(params, run_rec, dt_scale=1.0):
     probes.check_finite(soil["ids"])
     # soil bonds only: the straw hinges and stubble bonds are intact CohFrictPhys bonds too
     hinge_pairs = {tuple(sorted(j)) for j in straw_joints}
-    bonds_b = probes.intact_bonds() - stub_pairs
-    stub_bonds0 = probes.intact_pairs(stub_pairs) if stub_pairs else 0
+    bonds_b = probes.intact_bonds()
+    stub_bonds0 = len(bonds_b & stub_pairs)
+    bonds_b -= stub_pairs
     bonds0 = len(bonds_b - hinge_pairs)
     hinges0 = len(bonds_b & hinge_pairs)
     if hinge_pairs and hinges0 < len(hinge_pairs):
@@ -424,8 +425,9 @@ def _run_once(params, run_rec, dt_scale=1.0):
            "zone_x0_m": zone[0], "zone_x1_m": zone[1], "omega_rad_s": omega,
            "rotary_radius_m": R, "surface_height_m": H}
     res.update({f"eff.{k}": p[k] for k in PROFILES[p["profile"]]})
-    bonds_a = probes.intact_bonds() - stub_pairs
-    res["stubble_bonds_final"] = probes.intact_pairs(stub_pairs) if stub_pairs else 0
+    bonds_a = probes.intact_bonds()
+    res["stubble_bonds_final"] = len(bonds_a & stub_pairs)
+    bonds_a -= stub_pairs
     hinges1 = len(bonds_a & hinge_pairs)
     res["bonds_final"] = len(bonds_a) - hinges1
     res["straw_hinges_final"] = hinges1
