@@ -414,10 +414,13 @@ from yade.wrapper import *
 from paddydem.sim import clumps, probes
 import numpy as np
 res = {}
-for case, break_force, pull in (("hold", 20.0, 10.0), ("part", 20.0, 100.0), ("part_strong", 200.0, 100.0)):
+for case, break_force, pull, stem in (("hold", 20.0, 10.0, 0.0), ("part", 20.0, 100.0, 0.0),
+                                     ("part_strong", 200.0, 100.0, 0.0),
+                                     ("stem_hold", 20.0, 10.0, 0.025), ("stem_part", 20.0, 100.0, 0.025)):
     O.reset()
     stub = O.materials.append(FrictMat(young=1.76e7, poisson=0.4, density=120, frictionAngle=0.5))
-    cids, bonds = clumps.add_cuttable_stubble(clumps.stubble_spheres((0.0, 0.0), 0.0), stub)
+    cids, bonds = clumps.add_cuttable_stubble(clumps.stubble_spheres((0.0, 0.0), 0.0), stub,
+                                              stem_piece_length=stem)
     O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb()]),
                  InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D()],
                                  [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(), Ip2_FrictMat_FrictMat_FrictPhys()],
@@ -426,15 +429,17 @@ for case, break_force, pull in (("hold", 20.0, 10.0), ("part", 20.0, 100.0), ("p
     O.dt = 3.65e-5
     inter = clumps.bond_stubble_pieces([cids], [bonds], break_force, O.materials[stub].young, O.dt)
     pairs = [(min(a, b), max(a, b)) for a, b, _, _ in bonds]
-    pulled = [tuple(sorted(b[:2])) for b in bonds if 1 in (b[2], b[3])]
-    for c in cids[:1] + cids[2:]:
-        O.bodies[c].state.blockedDOFs = "xyzXYZ"      # every piece but piece 1 held
-    x0 = O.bodies[cids[1]].state.pos
-    O.forces.setPermF(cids[1], Vector3(pull / math.sqrt(2), pull / math.sqrt(2), 0))   # outwards
+    # a root quadrant pulled outwards, or the stem's top piece pushed sideways (a blade's blow)
+    k = len(cids) - 4 if stem == 0 else max(range(len(cids)), key=lambda q: O.bodies[cids[q]].state.pos[2])
+    pulled = [tuple(sorted(b[:2])) for b in bonds if k in (b[2], b[3])]
+    for c in cids[:k] + cids[k + 1:]:
+        O.bodies[c].state.blockedDOFs = "xyzXYZ"      # every piece but piece k held
+    x0 = O.bodies[cids[k]].state.pos
+    O.forces.setPermF(cids[k], Vector3(pull / math.sqrt(2), pull / math.sqrt(2), 0))
     O.run(3000, True)                                 # 0.11 s
     res[case] = {"n_bonds": len(pairs), "intact": probes.intact_pairs(pairs),
                  "pulled_bonds": len(pulled), "pulled_intact": probes.intact_pairs(pulled),
-                 "moved_mm": 1e3 * (O.bodies[cids[1]].state.pos - x0).norm(),
+                 "moved_mm": 1e3 * (O.bodies[cids[k]].state.pos - x0).norm(),
                  "mass": sum(O.bodies[c].state.mass for c in cids), "n_pieces": len(cids),
                  "speed": max(O.bodies[c].state.vel.norm() for c in cids)}
     if case == "hold":
@@ -453,12 +458,15 @@ def test_a_cuttable_stubble_holds_below_its_break_force_and_parts_above(tmp_path
     than its 4 interfaces of break_force each can hold) it parts and flies off; a 10x stronger
     stubble holds that pull and gives 10x as far as under the 10x smaller one (linear bonds).
     Bonds of an erased piece count as broken. The bonds' stiffness is stable at the scene's step
-    (no body runs away)."""
+    (no body runs away). With the stem cut into pieces (stubble_stem_piece_length) the stem's
+    top piece holds and snaps the same way."""
     res = _yade_script(tmp_path, STUBBLE_PULL, timeout=200)
     hold, part, strong = res["hold"], res["part"], res["part_strong"]
-    for r in res.values():
-        assert r["n_pieces"] == 5 and r["mass"] == pytest.approx(3.25e-3, rel=0.01)
-        assert r["n_bonds"] > 40 and r["pulled_bonds"] > 10
+    for name, r in res.items():
+        assert r["n_pieces"] == (10 if name.startswith("stem") else 5)
+        assert r["mass"] == pytest.approx(3.25e-3, rel=0.01)
+        assert r["n_bonds"] > 40 and r["pulled_bonds"] >= (1 if name.startswith("stem") else 10)
+        assert r["speed"] < 50.0 or name.endswith("part")
     assert hold["intact"] == hold["n_bonds"] and hold["moved_mm"] < 1.0 and hold["speed"] < 0.5
     assert hold["intact_after_erase"] == hold["n_bonds"] - hold["bonds_of_erased"] > 0
     assert part["pulled_intact"] == 0 and part["moved_mm"] > 50.0
@@ -466,3 +474,9 @@ def test_a_cuttable_stubble_holds_below_its_break_force_and_parts_above(tmp_path
     # held by the same elastic bonds: 10x the pull, 10x the give
     assert strong["intact"] == strong["n_bonds"]
     assert strong["moved_mm"] == pytest.approx(10.0 * hold["moved_mm"], rel=0.2)
+    # stubble_stem_piece_length: the stem's top piece, struck sideways, bends back at half the
+    # break force and snaps off at 5x it; only its own bonds break
+    stem_hold, stem_part = res["stem_hold"], res["stem_part"]
+    assert stem_hold["intact"] == stem_hold["n_bonds"] and stem_hold["moved_mm"] < 5.0
+    assert stem_part["pulled_intact"] == 0 and stem_part["moved_mm"] > 50.0
+    assert stem_part["intact"] == stem_part["n_bonds"] - stem_part["pulled_bonds"]

@@ -366,22 +366,44 @@ STUBBLE_AXIS_R = 0.003       # members nearer the stem axis than this belong to 
 STUBBLE_BOND_REACH = 1.25    # members of two pieces closer than this x (r1 + r2) are bonded [-]
 
 
-def stubble_pieces(centres, axis_radius=STUBBLE_AXIS_R):
-    """Piece of each member of a stubble (centres relative to its stem axis [m]): 0 = the stem
-    and the root's axis (members within ``axis_radius`` of it), 1-4 = the root ball's four
-    quadrants by azimuth. Each piece is at most 45 mm across, half the root ball: narrower than
-    the 75 mm between two flanges' blades, which the whole root wedges between. (Measured in
-    a study run: the pieces still jam. data/tillage/cut_stubble_2026-12-18/)
+def stubble_pieces(centres, axis_radius=STUBBLE_AXIS_R, stem_piece_length=0.0):
+    """Piece of each member of a stubble (centres relative to its stem axis [m], member 0 the
+    stem's base): the stem and the root's axis (members within ``axis_radius`` of it) are piece 0,
+    or, with ``stem_piece_length`` [m] > 0, pieces of that length along the axis (piece 0 the
+    one around member 0, the crown, whose trajectory is followed); then the root ball's four
+    quadrants by azimuth. A quadrant is at most 45 mm across, half the root ball: narrower than
+    the 75 mm between two flanges' blades, which the whole root wedges between. (Measured in a
+    study run: with the stem whole the pieces still jam, the 100 mm stem piece as the wedge.
+    data/tillage/cut_stubble_2026-12-18/)
 
     >>> pts, _ = stubble_template()
     >>> [int(n) for n in np.bincount(stubble_pieces(pts))]
     [21, 25, 19, 24, 20]
+    >>> [int(n) for n in np.bincount(stubble_pieces(pts, stem_piece_length=0.025))]
+    [4, 4, 4, 3, 3, 3, 25, 19, 24, 20]
     """
     p = np.asarray(centres, float)
     axial = np.hypot(p[:, 0], p[:, 1]) < axis_radius
-    quadrant = 1 + np.minimum((np.mod(np.arctan2(p[:, 1], p[:, 0]), 2 * math.pi)
-                               // (0.5 * math.pi)).astype(int), 3)
-    return np.where(axial, 0, quadrant)
+    axial_piece = np.zeros(len(p), int)
+    n_axial = 1
+    if stem_piece_length > 0:
+        # the stem (above the crown's level) from the crown up, then the root's axis from the
+        # crown down, each cut into its length / stem_piece_length pieces of equal member count
+        n_axial = 0
+        above = p[:, 2] >= p[0, 2] - 1e-9
+        for column, sign in ((axial & above, 1.0), (axial & ~above, -1.0)):
+            idx = np.flatnonzero(column)
+            if not len(idx):
+                continue
+            idx = idx[np.argsort(sign * p[idx, 2])]
+            extent = np.ptp(p[idx, 2])
+            n = max(1, int(round(extent / stem_piece_length)))
+            for chunk in np.array_split(idx, min(n, len(idx))):
+                axial_piece[chunk] = n_axial
+                n_axial += 1
+    quadrant = n_axial + np.minimum((np.mod(np.arctan2(p[:, 1], p[:, 0]), 2 * math.pi)
+                                     // (0.5 * math.pi)).astype(int), 3)
+    return np.where(axial, axial_piece, quadrant)
 
 
 def stubble_bond_pairs(centres, radii, pieces, reach=STUBBLE_BOND_REACH):
@@ -394,21 +416,26 @@ def stubble_bond_pairs(centres, radii, pieces, reach=STUBBLE_BOND_REACH):
     return [(int(i), int(j)) for i, j in zip(*np.nonzero(np.triu(near, 1)))]
 
 
-def add_cuttable_stubble(spheres, material, color=(0.2, 0.7, 0.2)):
-    """Append one stubble as the pieces of :func:`stubble_pieces`, each a rigid clump, their
-    masses and inertias scaled together to the seed root's mass (as :func:`add_stubble` does);
-    returns (piece clump ids, stem piece first; bonds [(member id, member id, piece, piece)]),
-    the bonds for :func:`bond_stubble_pieces`."""
+def add_cuttable_stubble(spheres, material, color=(0.2, 0.7, 0.2), stem_piece_length=0.0):
+    """Append one stubble as the pieces of :func:`stubble_pieces` (``stem_piece_length`` [m]
+    there), each a rigid clump (a one-member piece a plain sphere), their masses and inertias
+    scaled together to the seed root's mass (as :func:`add_stubble` does); returns (piece body
+    ids, the crown's first; bonds [(member id, member id, piece, piece)]), the bonds for
+    :func:`bond_stubble_pieces`."""
     from yade import O, utils
     sph = np.asarray(spheres, float)
     rel = sph[:, :3] - np.array([sph[0, 0], sph[0, 1], 0.0])     # member 0 is on the stem axis
-    piece = stubble_pieces(rel)
+    piece = stubble_pieces(rel, stem_piece_length=stem_piece_length)
     cids, member = [], {}
     for k in range(int(piece.max()) + 1):
         idx = np.flatnonzero(piece == k)
-        cid, mids = O.bodies.appendClumped(
-            [utils.sphere(tuple(sph[i, :3]), float(sph[i, 3]), material=material, color=color)
-             for i in idx], discretization=10)
+        spheres_k = [utils.sphere(tuple(sph[i, :3]), float(sph[i, 3]), material=material,
+                                  color=color) for i in idx]
+        if len(idx) == 1:               # YADE will not clump a single sphere
+            cid = O.bodies.append(spheres_k[0])
+            mids = [cid]
+        else:
+            cid, mids = O.bodies.appendClumped(spheres_k, discretization=10)
         cids.append(cid)
         member.update(zip(idx.tolist(), mids))
     f = ROOT_MASS / sum(O.bodies[c].state.mass for c in cids)
@@ -416,18 +443,33 @@ def add_cuttable_stubble(spheres, material, color=(0.2, 0.7, 0.2)):
         st = O.bodies[c].state
         st.mass *= f
         st.inertia = st.inertia * f
-    bonds = [(member[i], member[j], int(piece[i]), int(piece[j]))
-             for i, j in stubble_bond_pairs(sph[:, :3], sph[:, 3], piece)]
+    pairs = stubble_bond_pairs(sph[:, :3], sph[:, 3], piece)
+    # two pieces of the stem or the root's axis meet end to end in one joint: their nearest
+    # pair only (bonds in a line share a load unevenly: the nearest pair took half of a side
+    # blow, and its bond broke at 0.5x break_force); bond_stubble_pieces gives it a bending
+    # spring
+    n_axial = int(piece.max()) + 1 - 4
+    joint = {}
+    for i, j in pairs:
+        if piece[i] < n_axial and piece[j] < n_axial:
+            key = (min(piece[i], piece[j]), max(piece[i], piece[j]))
+            d = np.linalg.norm(sph[i, :3] - sph[j, :3])
+            if key not in joint or d < joint[key][0]:
+                joint[key] = (d, (i, j))
+    keep = {ij for _, ij in joint.values()}
+    bonds = [(member[i], member[j], int(piece[i]), int(piece[j])) for i, j in pairs
+             if (i, j) in keep or not (piece[i] < n_axial and piece[j] < n_axial)]
     return cids, bonds
 
 
 def stubble_bond_stiffness(n_bonds, mass, dt, safety=0.5):
-    """Normal and shear stiffness [N/m] of each bond of a stubble piece of ``mass`` [kg] held
-    by ``n_bonds`` bonds: the piece's bond oscillation sqrt(2 n k / m) (two free pieces: the
+    """Normal and shear stiffness [N/m] of a bond of a stubble piece of ``mass`` [kg] held by
+    ``n_bonds`` bonds: the piece's bond oscillation sqrt(2 n k / m) (two free pieces: the
     reduced mass is at least half the lighter one) kept at ``safety`` / ``dt``, the margin of
-    the straw hinges. The bonds hold the pieces together until they break; their stiffness
-    (~2e3 N/m per bond at dt 3.65e-5 s) only sets how far a piece gives (a root quadrant, 32
-    bonds: 0.33 mm under 10 N, measured in the pull test).
+    the straw hinges. A bond between two pieces takes the smaller of their two values, so that
+    no piece's bonds together exceed its own. The bonds hold the pieces together until they
+    break; their stiffness (~2e3 N/m per bond at dt 3.65e-5 s) only sets how far a piece gives
+    (a root quadrant, 32 bonds: 0.33 mm under 10 N, measured in the pull test).
 
     >>> round(stubble_bond_stiffness(20, 5e-4, 3.65e-5))
     2346
@@ -444,8 +486,9 @@ def bond_stubble_pieces(pieces, bonds, break_force, young, dt):
     their number, fragile). A bond broken in tension is deleted at once (the spheres then meet
     in a Hertz contact if they touch again); one broken in shear stays a frictionless contact
     of the bond's stiffness in compression, deleted once the pair is stretched past its rest
-    distance. Stiffness: :func:`stubble_bond_stiffness` for the
-    lightest piece and the most bonded one of each stubble."""
+    distance. Stiffness: :func:`stubble_bond_stiffness`, the smaller of its two pieces' values;
+    between two pieces of the stem (``stem_piece_length``) also a bending spring by the same
+    rule on their transverse inertia (elastic: the joint breaks by its shear or tension)."""
     from yade import O
     if break_force <= 0:
         raise ValueError("a cuttable stubble needs break_force > 0 (0 = the rigid clump)")
@@ -459,14 +502,23 @@ def bond_stubble_pieces(pieces, bonds, break_force, young, dt):
             per_interface[key] = per_interface.get(key, 0) + 1
             per_piece[pa] = per_piece.get(pa, 0) + 1
             per_piece[pb] = per_piece.get(pb, 0) + 1
-        k = stubble_bond_stiffness(max(per_piece.values()),
-                                   min(O.bodies[c].state.mass for c in cids), dt)
-        strength = {key: break_force / n for key, n in per_interface.items()}
-        piece_of = {}
+        k_piece = {q: stubble_bond_stiffness(n, O.bodies[cids[q]].state.mass, dt)
+                   for q, n in per_piece.items()}
+        # bending stiffness [N m/rad] by the same rule on the piece's transverse inertia
+        kr_piece = {q: stubble_bond_stiffness(n, sorted(O.bodies[cids[q]].state.inertia)[1], dt)
+                    for q, n in per_piece.items()}
+        n_axial = len(cids) - 4
+        props = {}
         for a, b, pa, pb in bl:
-            piece_of[(a, b)] = (min(pa, pb), max(pa, pb))
-        out += _cohesive_pairs([(a, b) for a, b, _, _ in bl], young, lambda a, b: dict(
-            kn=k, ks=k, kr=0.0, ktw=0.0, momentRotationLaw=False,
-            normalAdhesion=strength[piece_of[(a, b)]], shearAdhesion=strength[piece_of[(a, b)]],
-            fragile=True))
+            f = break_force / per_interface[(min(pa, pb), max(pa, pb))]
+            k = min(k_piece[pa], k_piece[pb])
+            # two pieces of the stem (or the root's axis) meet end to end in one bond: without
+            # a bending spring it is a hinge about which a struck piece swings freely
+            # (measured with the bonds of a joint in a line: it flew off at half its break
+            # force)
+            kr = min(kr_piece[pa], kr_piece[pb]) if max(pa, pb) < n_axial else 0.0
+            props[(a, b)] = dict(kn=k, ks=k, kr=kr, ktw=0.0, momentRotationLaw=kr > 0,
+                                 maxRollPl=-1.0, normalAdhesion=f, shearAdhesion=f,
+                                 fragile=True)
+        out += _cohesive_pairs([(a, b) for a, b, _, _ in bl], young, lambda a, b: props[(a, b)])
     return out

@@ -164,9 +164,9 @@ class ContactTrace:
 
 
 def jammed_members(clump_ids, facet_ids, overlap_frac):
-    """[(clump id, member id, facet id, overlap [m])] of the members of ``clump_ids`` pushed
-    deeper than ``overlap_frac`` x their radius into any facet of ``facet_ids``, at most one
-    entry per clump (its deepest member)."""
+    """[(clump id, member id, facet id, overlap [m])] of the members of ``clump_ids`` (a plain
+    sphere is its own member) pushed deeper than ``overlap_frac`` x their radius into any facet
+    of ``facet_ids``, at most one entry per clump (its deepest member)."""
     from yade import O
     facets = set(facet_ids)
     out = []
@@ -175,7 +175,7 @@ def jammed_members(clump_ids, facet_ids, overlap_frac):
         if c is None:
             continue
         deepest = None
-        for m in c.shape.members.keys():
+        for m in (c.shape.members.keys() if c.isClump else [cid]):     # a one-sphere piece
             b = O.bodies[m]
             lim = overlap_frac * b.shape.radius
             for j in O.interactions.withBody(m):

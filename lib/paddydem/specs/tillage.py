@@ -173,6 +173,12 @@ PARAMS = [
           "the rigid 100 mm stem piece as the wedge (data/tillage/cut_stubble_2026-12-18/)", "mechanism "
           "switch (seed 001 §4 leaves stubble breakage out; no measured value adopted)",
           mechanism=True),
+    Param("stubble_stem_piece_length", 0.0, "m", 0.0, 0.1, "with stubble_break_force > 0: the "
+          "stem and the root's axis are cut into rigid pieces about this long, bonded end to end "
+          "and parting at stubble_break_force like the root's pieces (clumps.stubble_pieces; "
+          "0.025: 3 stem pieces of 4 members, 3 of the axis); 0 = the stem is one piece with "
+          "the root's axis, the wedge traced in data/tillage/cut_stubble_2026-12-18/", "mechanism "
+          "switch (seed 001 §4 leaves stubble breakage out)", mechanism=True),
     Param("rate_dependence", 0.0, "-", 0.0, 1.0, "bond strength gain per decade of blade-tip "
           "speed above 1 m/s", "mechanism switch (clay strength ~ log strain rate)", mechanism=True),
     # --- run and probes ---

@@ -227,12 +227,16 @@ def _run_once(params, run_rec, dt_scale=1.0):
         inertia_floor=p["straw_inertia_floor"])
     # every straw body (segments of a flexible straw): escape counts, rolling-stiffness cap
     straw_ids = [cid for g in straw_groups for cid in g]
-    # stub_ids: one body per stubble, the one its trajectory follows (a cuttable stubble's stem
+    # stub_ids: one body per stubble, the one its trajectory follows (a cuttable stubble's crown
     # piece); stub_bodies: every stubble body (checks, escapes, the jam guard)
     stub_pieces, stub_bonds = [], []
+    if p["stubble_stem_piece_length"] > 0 and p["stubble_break_force"] <= 0:
+        raise ValueError("stubble_stem_piece_length > 0 needs stubble_break_force > 0 (the "
+                         "stem's pieces part at that force)")
     if p["stubble_break_force"] > 0:
         for st in stub_sph:
-            cids, bl = clumps.add_cuttable_stubble(st, mat["stubble"])
+            cids, bl = clumps.add_cuttable_stubble(
+                st, mat["stubble"], stem_piece_length=p["stubble_stem_piece_length"])
             stub_pieces.append(cids)
             stub_bonds.append(bl)
         stub_ids = [c[0] for c in stub_pieces]
