@@ -32,7 +32,8 @@ PARAMS = [
     Param("half_height", 0.015, "m", 0.005, 0.5, "height of each box half (sample ~ 2x this)",
           "ASTM D3080 (sample thickness >= 6 x largest particle)"),
     Param("shear_speed", 0.02, "m/s", 1e-4, 1.0, "speed of the lower box (inertial number "
-          "~0.02 v[m/s] << 1e-3: quasi-static)", "numerical"),
+          "~0.02 v[m/s]; measured at the standard box: 0.08 -> 0.32 m/s raises the strength by "
+          "0.84 +- 0.45 %, data/calibration/shear_rate_standard_2026-12-18)", "numerical"),
     Param("max_disp_frac", 0.12, "-", 0.02, 0.3, "shear displacement / box width at the end",
           "ASTM D3080 (shear to ~10-20 % of the width)"),
     Param("stubble_fraction", 0.0, "-", 0.0, 0.5, "fraction of particles that are stubble crumbs "
