@@ -299,7 +299,11 @@ def check_finite(ids, what="soil"):
     for i in ids:
         b = O.bodies[i]
         if not all(math.isfinite(v) for v in b.state.pos) or b.state.vel.norm() > 50.0:
-            raise UnstableSimulation(f"{what} body {i} at {tuple(b.state.pos)} vel {b.state.vel.norm():.3g} m/s")
+            # mass and size say which kind of body it is (a light stubble piece, a straw, ...)
+            size = f", {len(b.shape.members)} members" if b.isClump else ""
+            raise UnstableSimulation(f"{what} body {i} at {tuple(b.state.pos)} vel "
+                                     f"{b.state.vel.norm():.3g} m/s (mass {b.state.mass:.3g} kg"
+                                     f"{size})")
 
 
 def escaped(ids, xr, yr, zr):
