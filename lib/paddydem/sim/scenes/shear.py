@@ -81,13 +81,7 @@ def run(params, run):
     umax = p["max_disp_frac"] * L
     A = L * L
     geom = packing.box((-L / 2, -L / 2, 0.0), (L / 2, L / 2, 2.0 * hh * 1.06))
-    # one packing per seed for every young_scale: the scene rests and consolidates it at the
-    # run's modulus anyway (steps 1-2 below), and the modulus enters the cached packing only
-    # through its gravity overlaps. Keyed on the scaled modulus (before 2026-12-18), every new
-    # value of a calibration's shear knob generated a packing: ~60 s of an 80-120 s run, and
-    # two jobs of a round generated the same one side by side
-    young_base = material_set(dict(p, young_scale=1.0)).material(SOIL)["young"]
-    pk = packing.get(geom, r, p["seed"], p["size_min"], p["size_max"], young=young_base,
+    pk = packing.get(geom, r, p["seed"], p["size_min"], p["size_max"], young=soil["young"],
                      density=soil["density"], settle_friction=0.3)
     O.reset()
     names = [SOIL, STEEL] + ([STUBBLE] if p["stubble_fraction"] > 0 else [])
