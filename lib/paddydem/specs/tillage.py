@@ -177,8 +177,9 @@ PARAMS = [
           "stem and the root's axis are cut into rigid pieces about this long, bonded end to end "
           "and parting at stubble_break_force like the root's pieces (clumps.stubble_pieces; "
           "0.025: 3 stem pieces of 4 members, 3 of the axis); 0 = the stem is one piece with "
-          "the root's axis, the wedge traced in data/tillage/cut_stubble_2026-12-18/", "mechanism "
-          "switch (seed 001 §4 leaves stubble breakage out)", mechanism=True),
+          "the root's axis, the wedge traced in data/tillage/cut_stubble_2026-12-18/. In run12 "
+          "0.025 went unstable and 0.05 still jammed (data/tillage/cut_stem_2026-12-18/)",
+          "mechanism switch (seed 001 §4 leaves stubble breakage out)", mechanism=True),
     Param("rate_dependence", 0.0, "-", 0.0, 1.0, "bond strength gain per decade of blade-tip "
           "speed above 1 m/s", "mechanism switch (clay strength ~ log strain rate)", mechanism=True),
     # --- run and probes ---
