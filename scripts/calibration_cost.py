@@ -2,48 +2,53 @@
 
     /usr/bin/python3 scripts/calibration_cost.py data/calibration/NAME [NAME2 ...]
 
-Reads the ``*_responses.csv`` of a folder written by ``scripts/freeze_calibration.py`` (column
-``stage`` = the sub-study) and prints, per stage group (PB, shear, steepest ascent, Box-Behnken,
-verification), the runs, the core seconds (``wall_time_s``: each run's whole job, packing
-generation included) and the particle-steps (``r.n_particles`` x ``r.steps``: the scene's own
-work, which does not depend on the machine's speed; a packing's generation is not in it). Core
-seconds / 2 is the least wall time on 2 cores. Several folders print one block each, so two
-studies can be compared on the machine-independent column when their days' speeds differ.
+Reads the ``<group>_responses.csv`` that ``scripts/freeze_calibration.py`` writes (its stage
+groups: pb, shear, sa = steepest ascent, bbd = Box-Behnken, verify) and prints, per group, the
+runs, the core seconds (``wall_time_s``: each run's whole job, packing generation included) and
+the particle-steps (``r.n_particles`` x ``r.steps``: the scene's own work, which does not depend
+on the machine's speed; a packing's generation is not in it). Core seconds / 2 is the least wall
+time on 2 cores. Several folders print one block each, so two studies can be compared on the
+machine-independent column when their days' speeds differ.
 """
 import argparse
+import importlib.util
 import sys
 from pathlib import Path
 
 import pandas as pd
 
-#: stage group -> the first characters of its sub-studies' stage names (column ``stage``)
-GROUPS = (("PB", ("pb",)), ("shear", ("shear",)), ("steepest ascent", ("sa",)),
-          ("Box-Behnken", ("bbd",)), ("verification", ("verify",)))
+
+def _freeze_groups():
+    """The stage groups of scripts/freeze_calibration.py, the files it writes. Loaded from its
+    file, not imported: a module of that name in sys.modules would hide that script's own
+    functions from the doctest run of tests/unit/test_scripts_compile.py."""
+    spec = importlib.util.spec_from_file_location(
+        "_freeze_calibration", Path(__file__).resolve().parent / "freeze_calibration.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return tuple(mod.GROUPS)
+
+
+GROUPS = _freeze_groups()
 
 
 def stage_costs(folder):
-    """DataFrame (group, runs, core_s, particle_steps) of the frozen study in ``folder``, with a
-    last row 'all'."""
+    """DataFrame (group, runs, core_s, particle_steps) of the frozen study in ``folder``, one row
+    per group file present, with a last row 'all'."""
     folder = Path(folder)
-    files = sorted(folder.glob("*_responses.csv"))
-    if not files:
+    groups = [(g, folder / f"{g}_responses.csv") for g in GROUPS]
+    groups = [(g, pd.read_csv(f)) for g, f in groups if f.exists()]
+    if not groups:
         raise FileNotFoundError(f"{folder}: no *_responses.csv (a scripts/freeze_calibration.py "
                                 f"folder is expected)")
-    runs = pd.concat([pd.read_csv(f) for f in files], ignore_index=True)
-    for col in ("stage", "wall_time_s", "r.n_particles", "r.steps"):
-        if col not in runs:
-            raise KeyError(f"{folder}: column {col!r} missing from its responses")
     rows = []
-    for name, prefixes in GROUPS:
-        sel = runs[runs["stage"].astype(str).str.startswith(prefixes)]
-        rows.append({"group": name, "runs": len(sel), "core_s": sel["wall_time_s"].sum(),
-                     "particle_steps": (sel["r.n_particles"] * sel["r.steps"]).sum()})
-    out = pd.DataFrame(rows)
-    total = {"group": "all", "runs": len(runs), "core_s": runs["wall_time_s"].sum(),
-             "particle_steps": (runs["r.n_particles"] * runs["r.steps"]).sum()}
-    if out["runs"].sum() != len(runs):
-        raise ValueError(f"{folder}: {len(runs) - out['runs'].sum()} runs of unknown stages")
-    return pd.concat([out, pd.DataFrame([total])], ignore_index=True)
+    for g, runs in groups + [("all", pd.concat([r for _, r in groups], ignore_index=True))]:
+        for col in ("wall_time_s", "r.n_particles", "r.steps"):
+            if col not in runs:
+                raise KeyError(f"{folder}: column {col!r} missing from its {g} responses")
+        rows.append({"group": g, "runs": len(runs), "core_s": runs["wall_time_s"].sum(),
+                     "particle_steps": (runs["r.n_particles"] * runs["r.steps"]).sum()})
+    return pd.DataFrame(rows)
 
 
 def main(argv=None):
