@@ -364,6 +364,7 @@ def add_stubble(spheres, material, color=(0.2, 0.7, 0.2)):
 # 100 mm column, that still wedges there (traced: data/tillage/cut_stubble_2026-12-18/).
 STUBBLE_AXIS_R = 0.003       # members nearer the stem axis than this belong to the stem piece [m]
 STUBBLE_BOND_REACH = 1.25    # members of two pieces closer than this x (r1 + r2) are bonded [-]
+STUBBLE_QUADRANTS = 4        # the root ball's pieces by azimuth, the last pieces of a stubble
 
 
 def stubble_pieces(centres, axis_radius=STUBBLE_AXIS_R, stem_piece_length=0.0):
@@ -402,7 +403,8 @@ def stubble_pieces(centres, axis_radius=STUBBLE_AXIS_R, stem_piece_length=0.0):
                 axial_piece[chunk] = n_axial
                 n_axial += 1
     quadrant = n_axial + np.minimum((np.mod(np.arctan2(p[:, 1], p[:, 0]), 2 * math.pi)
-                                     // (0.5 * math.pi)).astype(int), 3)
+                                     // (2 * math.pi / STUBBLE_QUADRANTS)).astype(int),
+                                    STUBBLE_QUADRANTS - 1)
     return np.where(axial, axial_piece, quadrant)
 
 
@@ -448,17 +450,17 @@ def add_cuttable_stubble(spheres, material, color=(0.2, 0.7, 0.2), stem_piece_le
     # pair only (bonds in a line share a load unevenly: the nearest pair took half of a side
     # blow, and its bond broke at 0.5x break_force); bond_stubble_pieces gives it a bending
     # spring
-    n_axial = int(piece.max()) + 1 - 4
+    n_axial = int(piece.max()) + 1 - STUBBLE_QUADRANTS
     joint = {}
     for i, j in pairs:
-        if piece[i] < n_axial and piece[j] < n_axial:
+        if max(piece[i], piece[j]) < n_axial:
             key = (min(piece[i], piece[j]), max(piece[i], piece[j]))
             d = np.linalg.norm(sph[i, :3] - sph[j, :3])
             if key not in joint or d < joint[key][0]:
                 joint[key] = (d, (i, j))
     keep = {ij for _, ij in joint.values()}
     bonds = [(member[i], member[j], int(piece[i]), int(piece[j])) for i, j in pairs
-             if (i, j) in keep or not (piece[i] < n_axial and piece[j] < n_axial)]
+             if (i, j) in keep or max(piece[i], piece[j]) >= n_axial]
     return cids, bonds
 
 
@@ -507,7 +509,7 @@ def bond_stubble_pieces(pieces, bonds, break_force, young, dt):
         # bending stiffness [N m/rad] by the same rule on the piece's transverse inertia
         kr_piece = {q: stubble_bond_stiffness(n, sorted(O.bodies[cids[q]].state.inertia)[1], dt)
                     for q, n in per_piece.items()}
-        n_axial = len(cids) - 4
+        n_axial = len(cids) - STUBBLE_QUADRANTS
         props = {}
         for a, b, pa, pb in bl:
             f = break_force / per_interface[(min(pa, pb), max(pa, pb))]
