@@ -11,7 +11,8 @@ the output root it ran in (default ``paths.OUT``, i.e. ``$PADDYDEM_OUT`` or ``ou
   -- with every run's parameters, results and provenance (``batch.collect``'s columns) and a
   first column ``stage``: the sub-study, without the study's prefix (``pb``, ``shear_f``,
   ``shear_v0``, ``sa_centre``, ``verify3``, ``shear_check``; the coupling rounds'
-  ``shear_c1v0``, ``verify_c1r2``, ``shear_check_c1``, ...).
+  ``shear_c1v0``, ``verify_c1r2``, ``shear_check_c1``, ...; the joint rule's ``joint_d`` (its
+  design's heaps, under verify), ``shear_jd``, ``joint_v1``, ``shear_check_j1``, ...).
 
 Stages shared by the studies of a profile (the PB; the shear with ``shear_pins_first``) live in
 ``calib_<profile>_*`` and are frozen with each study that used them.
@@ -29,8 +30,9 @@ import pandas as pd           # noqa: E402
 from paddydem import paths, records    # noqa: E402
 
 #: stage group -> pattern of the sub-study's stage name (after "<study>_" or "calib_<profile>_")
-GROUPS = {"pb": r"pb", "shear": r"shear_(f|v\d+|check|c\d+v\d+|check_c\d+)", "sa": r"sa(_centre)?",
-          "bbd": r"bbd", "verify": r"(verify|joint)\d+|verify_c\d+r\d+|shear_joint"}
+GROUPS = {"pb": r"pb", "shear": r"shear_(f|v\d+|check|c\d+v\d+|check_c\d+|jd|check_j\d+)",
+          "sa": r"sa(_centre)?", "bbd": r"bbd",
+          "verify": r"(verify|joint)\d+|verify_c\d+r\d+|shear_joint|joint_d|joint_v\d+"}
 #: the stages shared by the studies of a profile (calib_<profile>_<stage>)
 SHARED = r"pb|shear_(f|v\d+)"
 FILES = ("summary.json", "pb_anova.md", "bbd_anova.md")

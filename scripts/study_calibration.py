@@ -44,6 +44,12 @@ targets ``data/targets/calibration_targets.json`` unless given on the command li
    ``<study>_shear_c<c>v<k>``), the angle again at the new modulus and friction, the knobs the
    shear does not feel first (``shear_neutral``; ``_verify_c<c>r<k>``), the check again
    (``_shear_check_c<c>``). ``summary.json`` "final" holds the end state, "coupling" each round.
+   That is profile ``coupling_rule`` "sequential". The standard profile's "joint" rule
+   (``joint_rounds``) solves both tests in one local model instead, while either misses: a
+   4-point design around the check's point in ``joint_knobs`` (heaps ``_joint_d``, shear
+   ``_shear_jd``), planes of the angle and of the strengths' correction fitted to every run
+   there, the knobs that meet both (errors in tolerance units), and both tests at them on fresh
+   seeds (``_joint_v<c>``, ``_shear_check_j<c>``), which join the fits for the next round.
 
 With ``shear_pins_first`` (standard and paper profiles since 2026-12-17 d) stage 5 runs right
 after stage 1, at the PB centres of the loose-soil values, as sub-studies ``calib_<profile>_shear_*``
@@ -530,7 +536,7 @@ def shear_taus(df, sigmas, n_each=1):
     return np.array(out)
 
 
-def shear_point(study, stage, base, knobs, sigmas, tag, prof, jobs, seeds=None):
+def shear_point(study, stage, base, knobs, sigmas, tag, prof, jobs, seeds=None, with_runs=False):
     """Run one shear point at every stress (as sub-study ``<study>_<stage>``) and return its
     strengths [Pa] per stress. Profile ``shear_fill_idle``: the cores the last batch leaves idle
     run more seeds (``idle_fill``), counted on the profile's ``cores``, not on ``jobs``: what
@@ -542,7 +548,9 @@ def shear_point(study, stage, base, knobs, sigmas, tag, prof, jobs, seeds=None):
     extra = idle_fill(sigmas, n, int(prof.get("cores", 2)), used) if prof.get("shear_fill_idle") else []
     df = run_rows("shear", study, stage, shear_rows(base, knobs, sigmas, tag, seeds, extra), jobs)
     n_each = {s: len(used) + sum(1 for x, _ in extra if x == s) for s in sigmas}
-    return shear_taus(df, sigmas, n_each)
+    taus = shear_taus(df, sigmas, n_each)
+    # with_runs: the runs too (the joint model fits single runs, not the seed means)
+    return (taus, df) if with_runs else taus
 
 
 def shear_model(study, shear_base, prof, targets, jobs):
@@ -672,7 +680,7 @@ def stage_shear(study, shear_base, prof, targets, jobs):
 
 
 def shear_check(study, stage, shear_base, knobs, angle_params, sigmas, tvec, prof, jobs,
-                seeds=None):
+                seeds=None, with_runs=False):
     """The shear at the shear's ``knobs`` and the loose-soil values the angle chose
     (``SHEAR_FROM_HEAP`` of ``angle_params``), as sub-study ``<study>_<stage>`` on ``seeds``
     (default: profile ``shear_check_seeds``, else the shear's seed). Returns (check, the point's
@@ -683,12 +691,13 @@ def shear_check(study, stage, shear_base, knobs, angle_params, sigmas, tvec, pro
     fin = clip_params(fin, "shear")
     ftag = f"c_{_tag(fin)}"
     seeds = seeds or prof.get("shear_check_seeds")
-    taus = shear_point(study, stage, fin, {}, sigmas, ftag, prof, jobs, seeds)
+    taus, df = shear_point(study, stage, fin, {}, sigmas, ftag, prof, jobs, seeds, with_runs=True)
     err = 100 * (taus - tvec) / tvec
-    return {"knobs": dict(knobs), "params": {k: fin[k] for k in SHEAR_FROM_HEAP},
-            "tau_Pa": taus.tolist(), "err_pct": err.tolist(), "stage": stage, "tag": ftag,
-            "seeds": list(seeds) if seeds else [int(fin.get("seed", 1))],
-            "reached": bool(np.max(np.abs(err)) <= prof["shear_tolerance_pct"])}, fin
+    check = {"knobs": dict(knobs), "params": {k: fin[k] for k in SHEAR_FROM_HEAP},
+             "tau_Pa": taus.tolist(), "err_pct": err.tolist(), "stage": stage, "tag": ftag,
+             "seeds": list(seeds) if seeds else [int(fin.get("seed", 1))],
+             "reached": bool(np.max(np.abs(err)) <= prof["shear_tolerance_pct"])}
+    return (check, fin, df) if with_runs else (check, fin)
 
 
 def coupling_rounds(study, prof, sm, fin, shear_base, check, knobs_now, full, best, angle_knobs,
@@ -764,6 +773,178 @@ def coupling_rounds(study, prof, sm, fin, shear_base, check, knobs_now, full, be
         save_summary()
     return {"angle": best, "shear_check": check,
             "coupling_rounds": sum(1 for e in loops if "shear_check" in e), "loops": loops}
+
+
+def shear_run_obs(df, sigmas, x):
+    """(x, strengths [Pa per stress], NaN but at the run's own stress) of every shear run of
+    ``df``: the observations of ``joint.ShearLocal``. ``x``: the runs' knobs, one vector for
+    all or {description: vector}."""
+    out = []
+    for desc, tau in zip(df["description"], df["r.tau_strength_Pa"]):
+        v = np.full(len(sigmas), np.nan)
+        for j, s in enumerate(sigmas):
+            if desc.endswith(f"_{int(s / 1e3)}k"):
+                v[j] = tau
+        out.append((np.asarray(x[desc] if isinstance(x, dict) else x, float), v))
+    return out
+
+
+def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target, jobs, summary,
+                 save_summary):
+    """Solve the angle and the shear together (profile ``coupling_rule`` "joint"), while the
+    first shear check misses its tolerance.
+
+    The sequential coupling (``coupling_rounds``) moves the shear's knobs for the shear, then the
+    angle's for the angle; where one knob acts on both (soil-soil rolling friction: the heap's
+    strongest knob at the 26 deg study's coupling point, and +5 % of strength per 0.05 at 50 kPa)
+    each round undoes the other's. Here one model holds both (``paddydem.joint``):
+
+    a. a two-level design (``joint.corner_points``) in the profile's ``joint_knobs`` {name: half
+       step} (a knob in ``shear_knobs_log`` by its log: its half step is a factor) around the
+       check's point: heaps on ``joint_corner_seeds`` (sub-study ``joint_d``), the shear at every
+       stress on the shear's seed (``shear_jd``);
+    b. the angle: a plane over every heap at the point and the corners
+       (``joint.fit_local_linear``); the strengths: the shear stage's corners' model, corrected
+       per stress by a plane in the knobs it does not vary (``joint.ShearLocal``) over every run
+       of the check, the corners and the rounds;
+    c. the knobs that bring the angle and the three strengths nearest their targets, errors in
+       tolerance units (``joint.solve_joint``), inside twice the design's half steps and the
+       corners' model box;
+    d. heaps there on the next block of the verification seeds (``joint_v<c>``) and the shear
+       on the next block of the check's (``shear_check_j<c>``); both join the fits, and b-d
+       repeat up to ``joint_rounds`` times, until both tests are met in one round.
+
+    Returns like ``coupling_rounds``: {"angle", "shear_check", "coupling_rounds", "loops", "rule",
+    "joint": the fits at the end}; the best round is the one with the smallest
+    ``joint.joint_score``."""
+    from paddydem import joint
+    jk = prof["joint_knobs"]
+    names = list(jk)
+    logk = set(prof.get("shear_knobs_log", []))
+    sm_names = list(prof["shear_knobs"])
+    missing = [k for k in sm_names if k not in names]
+    if missing:
+        raise ValueError(f"profile: joint_knobs must hold the shear knobs {sm_names} (missing {missing})")
+    sm_idx = [names.index(k) for k in sm_names]
+    other = [i for i, k in enumerate(names) if k not in sm_names]
+    tol_a, tol_s = prof["angle_tolerance_pct"], prof["shear_tolerance_pct"]
+
+    def fwd(k, v):
+        return math.log(v) if k in logk else float(v)
+
+    def back(k, y):
+        return math.exp(y) if k in logk else float(y)
+
+    def natural(x):
+        return clip_params({k: back(k, v) for k, v in zip(names, x)})
+
+    xc = np.array([fwd(k, full[k]) for k in names])
+    h = np.array([math.log(jk[k]) if k in logk else float(jk[k]) for k in names])
+    # the box: twice the design's reach; the corners' model is a fit inside its own box only
+    lo, hi = xc - 2 * h, xc + 2 * h
+    for i, j in zip(sm_idx, range(len(sm_idx))):
+        lo[i], hi[i] = max(lo[i], sm.lo[j]), min(hi[i], sm.hi[j])
+    heaps = [(xc, a) for a in best["angles"]]
+    _, _, df_c = shear_check(study, check["stage"], shear_base, check["knobs"], best["params"],
+                             sm.sigmas, sm.tvec, prof, jobs, seeds=check["seeds"] or None,
+                             with_runs=True)
+    shears = shear_run_obs(df_c, sm.sigmas, xc)
+    # a. the design
+    corners = joint.corner_points(xc, h)
+    seeds_d = prof.get("joint_corner_seeds", [1, 2])
+    rows, where = [], {}
+    for i, xk in enumerate(corners):
+        pk = dict(full, **natural(xk))
+        for sd in seeds_d:
+            d = f"jd{i}_{_tag(pk)}_s{sd}"
+            rows.append(dict(pk, seed=int(sd), description=d))
+            where[d] = xk
+    dfh = run_rows("repose", study, "joint_d", rows, jobs)
+    heaps += [(where[d], a) for d, a in zip(dfh["description"], dfh["r.angle_deg"])]
+    srows, swhere = [], {}
+    for i, xk in enumerate(corners):
+        # the check's sample (shear_check) with the corner's knobs
+        fin = dict(shear_base)
+        fin.update({k: full[k] for k in SHEAR_FROM_HEAP if k in full})
+        fin = clip_params(dict(fin, **natural(xk)), "shear")
+        for r in shear_rows(fin, {}, sm.sigmas, f"jd{i}_{_tag(fin)}"):
+            srows.append(r)
+            swhere[r["description"]] = xk
+    dfs = run_rows("shear", study, "shear_jd", srows, jobs)
+    shears += shear_run_obs(dfs, sm.sigmas, swhere)
+    design = {"knobs": names, "centre": natural(xc), "half_steps": dict(zip(names, h.tolist())),
+              "corners": [natural(xk) for xk in corners], "heap_seeds": list(seeds_d),
+              "n_heaps": len(dfh), "n_shear_runs": len(dfs)}
+    loops = []
+    summary["coupling"] = {"rule": "joint", "design": design, "loops": loops}
+
+    def base_model(x):
+        return sm.model(np.asarray(x, float)[sm_idx])
+    first_seeds = check["seeds"]
+    start = {"angle": best, "shear_check": check,
+             "score": joint.joint_score(best["error_pct"], check["err_pct"], tol_a, tol_s)}
+    end, x_prev = start, xc
+    fits = None
+    for c in range(1, int(prof.get("joint_rounds", 3)) + 1):
+        # b. the fits over every run so far
+        am = joint.fit_local_linear([x for x, _ in heaps], [a for _, a in heaps], xc)
+        shm = joint.ShearLocal(base_model, other, xc, shears)
+        # c. the solve
+        x, a_pred, t_pred = joint.solve_joint(am, shm, target, sm.tvec, tol_a, tol_s, lo, hi, x_prev)
+        nk = natural(x)
+        x = np.array([fwd(k, nk[k]) for k in names])      # as clipped and rounded
+        fits = {"angle": am.as_dict(names),
+                "shear": [dict(f.as_dict([names[i] for i in other]), sigma_Pa=s)
+                          for f, s in zip(shm.fits, sm.sigmas)]}
+        entry = {"round": c, "knobs": nk, "n_heaps": len(heaps), "n_shear_runs": len(shears),
+                 "predicted": {"angle_deg": a_pred, "angle_ci95": am.ci95(x),
+                               "tau_Pa": t_pred.tolist(),
+                               "err_pct": (100 * (t_pred - sm.tvec) / sm.tvec).tolist()},
+                 "fits": fits}
+        log(f"joint {c}: {nk}: the model gives angle {a_pred:.2f} +- {am.ci95(x):.2f} deg, "
+            f"shear err {np.round(100 * (t_pred - sm.tvec) / sm.tvec, 2)} %")
+        # d. both tests there, on fresh seeds
+        params = dict(full, **nk)
+        seeds = round_seeds(prof["verify_seeds"], c)
+        try:
+            stat, angles, _ = verify(study, f"joint_v{c}", params, seeds, jobs)
+        except AllRunsFailed as exc:
+            log(f"joint {c}: {exc}; stopping")
+            loops.append(dict(entry, failed=str(exc)))
+            break
+        heaps += [(x, a) for a in angles]
+        err = calibration.percent_error(stat["mean"], target)
+        ang = {"params": {k: params[k] for k in report}, "tag": _tag(params),
+               "stage": f"joint_v{c}", "seeds": seeds, "angles": angles, "mean": stat["mean"],
+               "ci95": stat["ci95"], "std": stat["std"], "error_pct": err, "round": c}
+        chk, _, df_k = shear_check(study, f"shear_check_j{c}", shear_base,
+                                   {k: nk[k] for k in sm_names}, params, sm.sigmas, sm.tvec, prof,
+                                   jobs, seeds=round_seeds(first_seeds, c), with_runs=True)
+        shears += shear_run_obs(df_k, sm.sigmas, x)
+        score = joint.joint_score(err, chk["err_pct"], tol_a, tol_s)
+        entry.update(angle=ang, shear_check=chk, score=score)
+        loops.append(entry)
+        log(f"joint {c}: angle {stat['mean']:.2f} +- {stat['ci95']:.2f} deg ({err:+.2f} %), "
+            f"shear err {np.round(chk['err_pct'], 2)} % (score {score:.2f}; <= 1 meets both)")
+        if score < end["score"]:
+            end = {"angle": ang, "shear_check": chk, "score": score}
+        save_summary()
+        x_prev = x
+        if score <= 1:
+            break
+    # the angle's plane over every heap, read at the end point: a steadier estimate than the
+    # round's four heaps (the 26 deg studies' heaps scatter by 1.5-2.4 deg)
+    if fits is not None:
+        am = joint.fit_local_linear([x for x, _ in heaps], [a for _, a in heaps], xc)
+        xe = np.array([fwd(k, end["angle"]["params"].get(k, full[k])) for k in names])
+        m, half = am(xe), am.ci95(xe)
+        summary["coupling"]["model_at_end"] = {
+            "angle_deg": m, "ci95": half, "error_pct": calibration.percent_error(m, target),
+            "target_in_ci95": bool(abs(m - target) <= half), "n_heaps": len(heaps),
+            "fit": am.as_dict(names)}
+    return {"angle": end["angle"], "shear_check": end["shear_check"],
+            "coupling_rounds": len([e for e in loops if "shear_check" in e]), "loops": loops,
+            "rule": "joint", "score": end["score"]}
 
 
 def model_reach(model, lo, hi, tvec, n=101):
@@ -1025,9 +1206,25 @@ def main(argv=None):
         # friction 0.2; the angle then set 0.239, and the check rose from +1.2 / +4.6 / +0.9 to
         # +6.1 / +9.2 / +1.2 %
         full = {**params, **pinned, **best["params"]}
-        final = coupling_rounds(study, prof, smodel, fin, shear_base, check, sbest["knobs"], full,
-                                best, left or knobs[:1], list(dict.fromkeys(report + list(pinned))),
-                                target, args.jobs, summary, save_summary)
+        report_keys = list(dict.fromkeys(report + list(pinned)))
+        rule = prof.get("coupling_rule", "sequential")
+        if rule not in ("sequential", "joint"):
+            raise ValueError(f"profile: coupling_rule {rule!r} is not 'sequential' or 'joint'")
+        if check["reached"] and summary["verification"]["reached"]:
+            summary["coupling"] = []
+            final = {"angle": best, "shear_check": check, "coupling_rounds": 0, "loops": [],
+                     "rule": rule}
+        elif rule == "joint":
+            # profile "coupling_rule" "joint": both tests in one local model (joint_rounds); it
+            # also runs when the check is met but the angle is not, since its solve keeps the
+            # shear where the angle's knob moves it
+            final = joint_rounds(study, prof, smodel, shear_base, check, full, best,
+                                 list(dict.fromkeys(report_keys + list(prof["joint_knobs"]))),
+                                 target, args.jobs, summary, save_summary)
+        else:
+            final = coupling_rounds(study, prof, smodel, fin, shear_base, check, sbest["knobs"],
+                                    full, best, left or knobs[:1], report_keys, target, args.jobs,
+                                    summary, save_summary)
         best, check = final["angle"], final["shear_check"]
         summary["final"] = final
         summary["reached"] = bool(abs(best["error_pct"]) <= prof["angle_tolerance_pct"]

@@ -16,10 +16,14 @@ import pytest
 from paddydem import paths
 
 
+#: [deg] amplitude of the made-up heap's seed scatter
+JAG = 0.3
+
+
 def angle_of(p):
     # [deg] rises with surface energy and rolling, a little with soil-steel rolling; soil-soil
     # friction lowers it slightly (as the PB screening found); a seed adds a small scatter
-    jag = 0.3 * math.sin(7.0 * p["seed"])
+    jag = JAG * math.sin(7.0 * p["seed"])
     return (14.0 + 2.0 * p["surface_energy"] + 25.0 * p["rolling_ss"] + 20.0 * p["rolling_sw"]
             - 3.0 * p["friction_ss"] - 0.5 * math.log(p.get("young_scale", 1.0)) + jag)
 
@@ -36,6 +40,17 @@ def tau_of(p):
     tan_phi = 0.1 + 0.2 * math.log(p.get("young_scale", 1.0)) + 0.1 * p["friction_ss"]
     cohesion = 5e3 + 25e3 * p["friction_ss"] + 1e3 * p.get("surface_energy", 0.0)
     return cohesion + p["normal_stress"] * tan_phi + ROLLING_GAIN * (p.get("rolling_ss", 0.2) - 0.2)
+
+
+def with_profile(mod, monkeypatch, out, **changes):
+    """The driver reads a copy of data/calibration with the standard profile's ``changes``."""
+    import shutil
+    cal = out / "cal"
+    shutil.copytree(mod.CAL, cal, ignore=shutil.ignore_patterns("standard_*", "dt_check_*", "*_2026-*"))
+    prof = json.loads((cal / "profiles.json").read_text())
+    prof["standard"].update(changes)
+    (cal / "profiles.json").write_text(json.dumps(prof))
+    monkeypatch.setattr(mod, "CAL", cal)
 
 
 @pytest.fixture
@@ -121,6 +136,7 @@ def test_coupling_rounds_bring_the_shear_back(study, monkeypatch):
     import sys
     monkeypatch.setattr(sys.modules[__name__], "ROLLING_GAIN", 1e5)
     mod, calls, out = study
+    with_profile(mod, monkeypatch, out, coupling_rule="sequential")
     assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "cpl"]) == 0
     s = json.loads((out / "cpl" / "summary.json").read_text())
     first = s["shear_check"]
@@ -152,6 +168,53 @@ def test_coupling_rounds_bring_the_shear_back(study, monkeypatch):
     assert stages[-1] == f"shear_check_c{len(loops)}"
     # the shared shear stage is not run again: the coupling's shear is per study
     assert {c[3] for c in calls if c[1].startswith("shear_c")} == {"cpl"}
+
+
+def test_joint_rule_solves_both_tests_in_one_model(study, monkeypatch):
+    # the standard profile's rule: the same rolling-coupled strength as above; the first check
+    # misses, and one local model of both tests (a 4-point design around the check's point,
+    # then solve-and-verify rounds on fresh seeds) meets both at one point. Without the seed
+    # scatter the responses are planes (in the log of the modulus), so the model's first
+    # solution is the answer: one round
+    import sys
+    monkeypatch.setattr(sys.modules[__name__], "ROLLING_GAIN", 1e5)
+    monkeypatch.setattr(sys.modules[__name__], "JAG", 0.0)
+    mod, calls, out = study
+    assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "jnt"]) == 0
+    s = json.loads((out / "jnt" / "summary.json").read_text())
+    prof = json.loads((mod.CAL / "profiles.json").read_text())["standard"]
+    assert prof["coupling_rule"] == "joint"
+    first = s["shear_check"]
+    assert not first["reached"], first
+    cpl = s["coupling"]
+    assert cpl["rule"] == "joint" and len(cpl["design"]["corners"]) == 4
+    assert cpl["design"]["n_heaps"] == 4 * len(prof["joint_corner_seeds"])
+    assert cpl["design"]["n_shear_runs"] == 12
+    fin = s["final"]
+    assert fin["rule"] == "joint" and fin["coupling_rounds"] == len(cpl["loops"]) == 1
+    assert s["reached"], fin
+    assert fin["score"] <= 1
+    assert abs(fin["angle"]["error_pct"]) <= prof["angle_tolerance_pct"]
+    assert max(map(abs, fin["shear_check"]["err_pct"])) <= prof["shear_tolerance_pct"]
+    # the shear and the heap ran at one point: the check's loose-soil values are the angle's
+    for k in ("rolling_ss", "friction_ss"):
+        assert fin["shear_check"]["params"][k] == fin["angle"]["params"][k]
+    assert fin["shear_check"]["knobs"]["young_scale"] == fin["angle"]["params"]["young_scale"]
+    # the made-up responses are planes in the knobs (log of the modulus): the fits find their
+    # slopes (the angle's -3 per unit friction, 25 per unit rolling, -0.5 per log modulus)
+    slopes = cpl["loops"][0]["fits"]["angle"]["slopes"]
+    assert abs(slopes["friction_ss"] + 3.0) < 0.5 and abs(slopes["rolling_ss"] - 25.0) < 3.0
+    assert abs(slopes["young_scale"] + 0.5) < 0.5
+    # the shear's local correction: 1e5 Pa per unit rolling at every stress
+    for f in cpl["loops"][0]["fits"]["shear"]:
+        assert abs(f["slopes"]["rolling_ss"] - 1e5) < 1e3
+    assert "model_at_end" in cpl
+    stages = [c[1] for c in calls]
+    i = stages.index("shear_check")
+    assert stages[i + 1:i + 5] == ["shear_check", "joint_d", "shear_jd", "joint_v1"]
+    seeds = {c[1]: c[4] for c in calls}
+    assert seeds["joint_v1"] == [5, 6, 7, 8] and seeds["shear_check_j1"] == [3, 4]
+    assert not any(st.startswith(("shear_c1", "verify_c")) for st in stages)
 
 
 def test_no_coupling_round_without_a_shear_miss(study):

@@ -1,0 +1,69 @@
+"""paddydem.joint: the local model of both calibration tests and its solve."""
+import numpy as np
+import pytest
+
+from paddydem import joint
+
+
+def test_corner_points_are_a_balanced_orthogonal_design():
+    pts = joint.corner_points([1.0, 0.5, 0.2], [0.2, 0.1, 0.04])
+    d = (pts - [1.0, 0.5, 0.2]) / [0.2, 0.1, 0.04]
+    assert np.allclose(d.sum(axis=0), 0) and np.allclose(d.T @ d, 4 * np.eye(3))
+    with pytest.raises(ValueError, match="half step"):
+        joint.corner_points([0, 0], [1, 0])
+    with pytest.raises(ValueError, match="one length"):
+        joint.corner_points([0, 0], [1, 1, 1])
+
+
+def test_the_planes_confidence_band_covers_the_truth_95_percent_of_the_time():
+    # the design of the study: 4 corners x 2 heaps + 4 heaps at the centre, heap scatter 2 deg
+    rng = np.random.default_rng(3)
+    xc = np.array([1.3, 0.6, 0.17])
+    pts = joint.corner_points(xc, [0.22, 0.12, 0.04])
+    xs = [xc] * 4 + [p for p in pts for _ in range(2)]
+    truth = lambda x: 26 + 1.5 * (x[0] - 1.3) + 6 * (x[1] - 0.6) + 120 * (x[2] - 0.17)
+    probe = xc + [0.3, -0.1, 0.05]
+    hits = 0
+    for _ in range(600):
+        ys = [truth(x) + rng.normal(0, 2.0) for x in xs]
+        f = joint.fit_local_linear(xs, ys, xc)
+        hits += abs(f(probe) - truth(probe)) <= f.ci95(probe)
+    assert 0.92 <= hits / 600 <= 0.98
+
+
+def test_fit_refuses_points_that_do_not_span_the_knobs():
+    with pytest.raises(ValueError, match="span"):
+        joint.fit_local_linear([[0, 0], [1, 0], [2, 0], [3, 0]], [1, 2, 3, 4], [0, 0])
+    with pytest.raises(ValueError, match="observations"):
+        joint.fit_local_linear([[0, 0], [1, 0], [0, 1]], [1, 2, 3], [0, 0])
+
+
+def test_shear_local_keeps_the_base_slopes_and_learns_offset_and_rolling():
+    # base: the corners' model in (log modulus, friction), measured at another rolling friction;
+    # the truth adds an offset per stress and 1e5 Pa per unit rolling. Runs at one stress each
+    # (NaN elsewhere), as the study's runs are
+    sig = np.array([50e3, 100e3, 150e3])
+    base = lambda x: 20e3 + sig * (0.3 + 0.2 * x[0]) + 10e3 * x[1]
+    truth = lambda x: base(x) + np.array([-2e3, 1e3, 3e3]) + 1e5 * (x[2] - 0.2)
+    xc = np.array([1.3, 0.6, 0.17])
+    obs = []
+    for x in [xc] + list(joint.corner_points(xc, [0.22, 0.12, 0.04])):
+        for j in range(3):
+            v = np.full(3, np.nan)
+            v[j] = truth(x)[j]
+            obs.append((x, v))
+    m = joint.ShearLocal(base, [2], xc, obs)
+    probe = xc + [0.4, 0.3, -0.06]
+    assert np.allclose(m(probe), truth(probe), rtol=1e-9)
+    assert [round(f.coef[1]) for f in m.fits] == [100000] * 3
+
+
+def test_solve_stays_in_its_box():
+    # the angle wants rolling 0.6 above the centre; the box allows 0.1: the solve stops there
+    ang = lambda x: 20 + 10 * x[2]
+    shr = lambda x: np.array([50e3]) * (1 + 0.2 * x[0])
+    x, a, t = joint.solve_joint(ang, shr, 26.0, [55e3], 0.5, 3.0, [-1, -1, -0.1], [1, 1, 0.1],
+                                [0, 0, 0])
+    assert x[2] == pytest.approx(0.1) and a == pytest.approx(21.0)
+    assert t[0] == pytest.approx(55e3, rel=1e-6)
+    assert joint.joint_score(0.5, [3.0, -3.0], 0.5, 3.0) == 1.0
