@@ -1,7 +1,7 @@
 """Monte Carlo of the calibration's search rules on synthetic noisy responses (no YADE).
 
 Usage: /usr/bin/python3 scripts/mc_refinement_rules.py [--angle-studies N] [--shear-studies N]
-       [--coupling-studies N]
+       [--coupling-studies N] [--se-slope DEG_PER_J_M2]     (a count of 0 skips that table)
 
 Produces the numbers quoted in docs/calibration.md ("Refinement rule", "Shear rounds"):
 
@@ -21,13 +21,17 @@ Produces the numbers quoted in docs/calibration.md ("Refinement rule", "Shear ro
 * **coupling**: the shear stage as above (bilinear truth, mean_offset), then the angle sets
   soil-soil rolling friction to 0.239 (the 28 deg study's BBD solution; the shear ran at 0.2)
   and the check runs there on the profile's ``shear_check_seeds``; without (``coupling_rounds``
-  0) and with the study's own ``coupling_rounds``. The true strength adds the rolling slopes
+  0) and with the study's own ``coupling_rounds`` (``coupling_rule`` "sequential"), and the
+  ``joint`` rule with its ``joint_rounds``. The true strength adds the rolling slopes
   measured at the shear point (``data/calibration/shear_rolling_standard_2026-12-17d``, per
   stress); the synthetic heap: 28 deg at the start, 1.74 deg per J/m2 of surface energy (the
-  28 deg study's pooled line), -6.4 deg per unit soil-soil friction and +1.15 per unit
+  28 deg study's pooled line; ``--se-slope 0``: none, as at the 26 deg study's coupling point,
+  data/calibration/se_sweep_standard_2026-12-18; the sequential rule still steps surface energy
+  first by the model's 1.74), -6.4 deg per unit soil-soil friction and +1.15 per unit
   log(young_scale) (the PB screening and the pins-first centre), 1.5 deg scatter per heap.
   Columns: ``median_true_max_err_pct``, ``share_within_3pct`` of the true shear error at the
-  final knobs, ``rms_true_angle_err_deg`` at the final angle, ``mean_heaps``,
+  final knobs, ``share_reached`` (both criteria met by the final round's seed means, as the
+  study reports them), ``rms_true_angle_err_deg`` at the final angle, ``mean_heaps``,
   ``mean_shear_runs`` spent after the first check.
 """
 import argparse
@@ -138,7 +142,7 @@ def rolling_slopes(sigmas):
     return np.array(out)
 
 
-def coupling_table(n, rolling_final=0.239, target=28.0):
+def coupling_table(n, rolling_final=0.239, target=28.0, se_slope=1.74):
     mod = load_study()
     coef, targets = true_strength_model()
     sigmas = sorted(targets)
@@ -151,16 +155,17 @@ def coupling_table(n, rolling_final=0.239, target=28.0):
         la = math.log(r[k1])
         return np.array([1, la, r[k2], la * r[k2]]) @ coef + gain * (r["rolling_ss"] - 0.2)
     rows = []
-    for rounds in (0, prof0["coupling_rounds"]):
-        prof = dict(prof0, coupling_rounds=rounds)
-        errs, aerrs, heaps, sruns, within = [], [], [], [], 0
+    for rule, rounds in (("sequential", 0), ("sequential", prof0["coupling_rounds"]),
+                         ("joint", prof0.get("joint_rounds", 3))):
+        prof = dict(prof0, coupling_rounds=rounds, coupling_rule=rule)
+        errs, aerrs, heaps, sruns, within, reached = [], [], [], [], 0, 0
         for i in range(n):
             rng = random.Random(i)
             count = {"repose": 0, "shear": 0}
             ref = {}
 
             def angle_true(r):
-                return (target + 1.74 * (r["surface_energy"] - ref["se"])
+                return (target + se_slope * (r["surface_energy"] - ref["se"])
                         - 6.4 * (r[k2] - ref["f"]) + 1.15 * math.log(r[k1] / ref["y"])
                         + 30.0 * (r["rolling_ss"] - rolling_final))
 
@@ -184,14 +189,27 @@ def coupling_table(n, rolling_final=0.239, target=28.0):
             # the angle's values: surface energy where the heap meets the target exactly
             full = dict(base, **knobs, rolling_ss=rolling_final, surface_energy=3.5)
             ref.update(se=3.5, f=knobs[k2], y=knobs[k1])
+            # ... its four heaps scatter about it
+            angles = [target + rng.gauss(0.0, 1.5) for _ in range(4)]
+            mean = float(np.mean(angles))
             best = {"params": {k: full[k] for k in ("surface_energy", "rolling_ss", k1, k2)},
-                    "mean": target, "error_pct": 0.0, "seeds": [1]}
+                    "mean": mean, "error_pct": 100 * (mean - target) / target, "seeds": [1],
+                    "angles": angles, "stage": "verify0", "tag": "x"}
             check, fin = mod.shear_check("mc", "shear_check", base, knobs, best["params"],
                                          sig, tv, prof, 1)
             count.update(repose=0, shear=0)
-            final = mod.coupling_rounds("mc", prof, sm, fin, base, check, knobs, full, best,
-                                        [("surface_energy", 1.74, 1.5)],
-                                        list(best["params"]), target, 1, {}, lambda: None)
+            if rule == "joint":
+                final = mod.joint_rounds("mc", prof, sm, base, check, full, best,
+                                         list(best["params"]), target, 1, {}, lambda: None)
+            else:
+                final = mod.coupling_rounds("mc", prof, sm, fin, base, check, knobs, full, best,
+                                            # the BBD's knobs, strongest first (the
+                                            # shear-neutral surface energy goes first anyway)
+                                            [("surface_energy", 1.74, 1.5),
+                                             ("rolling_ss", 30.0, 0.046)],
+                                            list(best["params"]), target, 1, {}, lambda: None)
+            reached += (abs(final["angle"]["error_pct"]) <= prof["angle_tolerance_pct"]
+                        and final["shear_check"]["reached"])
             r = dict(full, **final["angle"]["params"])
             e = float(np.max(np.abs(100 * (truth(r) - tvec) / tvec)))
             errs.append(e)
@@ -199,8 +217,9 @@ def coupling_table(n, rolling_final=0.239, target=28.0):
             aerrs.append(angle_true(r) - target)
             heaps.append(count["repose"])
             sruns.append(count["shear"])
-        rows.append({"coupling_rounds": rounds, "median_true_max_err_pct": float(np.median(errs)),
-                     "share_within_3pct": within / n,
+        rows.append({"se_slope": se_slope, "rule": rule, "rounds": rounds,
+                     "median_true_max_err_pct": float(np.median(errs)),
+                     "share_within_3pct": within / n, "share_reached": reached / n,
                      "rms_true_angle_err_deg": float(np.sqrt(np.mean(np.square(aerrs)))),
                      "mean_heaps": float(np.mean(heaps)), "mean_shear_runs": float(np.mean(sruns))})
     return rows
@@ -211,15 +230,17 @@ def main(argv=None):
     ap.add_argument("--angle-studies", type=int, default=4000)
     ap.add_argument("--shear-studies", type=int, default=300)
     ap.add_argument("--coupling-studies", type=int, default=200)
+    ap.add_argument("--se-slope", type=float, default=1.74,
+                    help="the synthetic heap's slope in surface energy [deg per J/m2]")
     args = ap.parse_args(argv)
-    print(pd.DataFrame(angle_table(args.angle_studies)).to_string(index=False,
-                                                                 float_format="%.3f"))
-    print()
-    print(pd.DataFrame(shear_table(args.shear_studies)).to_string(index=False,
-                                                                 float_format="%.2f"))
-    print()
-    print(pd.DataFrame(coupling_table(args.coupling_studies)).to_string(index=False,
-                                                                       float_format="%.2f"))
+    # a count of 0 skips that table
+    for n, table, fmt in ((args.angle_studies, angle_table, "%.3f"),
+                          (args.shear_studies, shear_table, "%.2f"),
+                          (args.coupling_studies,
+                           lambda k: coupling_table(k, se_slope=args.se_slope), "%.2f")):
+        if n > 0:
+            print(pd.DataFrame(table(n)).to_string(index=False, float_format=fmt))
+            print()
 
 
 if __name__ == "__main__":
