@@ -808,8 +808,8 @@ def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target,
        per stress by a plane in the knobs it does not vary (``joint.ShearLocal``) over every run
        of the check, the corners and the rounds;
     c. the knobs that bring the angle and the three strengths nearest their targets, errors in
-       tolerance units (``joint.solve_joint``), inside twice the design's half steps and the
-       corners' model box;
+       tolerance units (``joint.solve_joint``), inside twice the design's half steps about the
+       last verified point and inside the corners' model box;
     d. heaps there on the next block of the verification seeds (``joint_v<c>``) and the shear
        on the next block of the check's (``shear_check_j<c>``); both join the fits, and b-d
        repeat up to ``joint_rounds`` times, until both tests are met in one round.
@@ -840,10 +840,14 @@ def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target,
 
     xc = np.array([fwd(k, full[k]) for k in names])
     h = np.array([math.log(jk[k]) if k in logk else float(jk[k]) for k in names])
-    # the box: twice the design's reach; the corners' model is a fit inside its own box only
-    lo, hi = xc - 2 * h, xc + 2 * h
-    for i, j in zip(sm_idx, range(len(sm_idx))):
-        lo[i], hi[i] = max(lo[i], sm.lo[j]), min(hi[i], sm.hi[j])
+    def box(x):
+        # twice the design's half steps about the last verified point (a plane is a fit near its
+        # runs, and each round adds runs where it went), inside the corners' model box (a fit
+        # there, not beyond)
+        lo, hi = x - 2 * h, x + 2 * h
+        for j, i in enumerate(sm_idx):
+            lo[i], hi[i] = max(lo[i], sm.lo[j]), min(hi[i], sm.hi[j])
+        return lo, hi
     heaps = [(xc, a) for a in best["angles"]]
     _, _, df_c = shear_check(study, check["stage"], shear_base, check["knobs"], best["params"],
                              sm.sigmas, sm.tvec, prof, jobs, seeds=check["seeds"] or None,
@@ -890,7 +894,8 @@ def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target,
         am = joint.fit_local_linear([x for x, _ in heaps], [a for _, a in heaps], xc)
         shm = joint.ShearLocal(base_model, other, xc, shears)
         # c. the solve
-        x, a_pred, t_pred = joint.solve_joint(am, shm, target, sm.tvec, tol_a, tol_s, lo, hi, x_prev)
+        x, a_pred, t_pred = joint.solve_joint(am, shm, target, sm.tvec, tol_a, tol_s, *box(x_prev),
+                                              x_prev)
         nk = natural(x)
         x = np.array([fwd(k, nk[k]) for k in names])      # as clipped and rounded
         fits = {"angle": am.as_dict(names),
