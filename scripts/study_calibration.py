@@ -840,6 +840,7 @@ def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target,
 
     xc = np.array([fwd(k, full[k]) for k in names])
     h = np.array([math.log(jk[k]) if k in logk else float(jk[k]) for k in names])
+
     def box(x):
         # twice the design's half steps about the last verified point (a plane is a fit near its
         # runs, and each round adds runs where it went), inside the corners' model box (a fit
