@@ -67,3 +67,41 @@ def test_solve_stays_in_its_box():
     assert x[2] == pytest.approx(0.1) and a == pytest.approx(21.0)
     assert t[0] == pytest.approx(55e3, rel=1e-6)
     assert joint.joint_score(0.5, [3.0, -3.0], 0.5, 3.0) == 1.0
+
+
+def test_the_frozen_joint_study_refits_from_its_records():
+    """data/calibration/standard_2026-12-18_a26_joint: the angle's plane over its 24 heaps (the
+    best first-loop round, the design and the three rounds) refitted from the frozen run records
+    gives the summary's reading at the end point (26.23 +- 0.95 deg, the target in the CI)."""
+    import json
+    import math
+    import pandas as pd
+    from paddydem import paths
+    d = paths.DATA / "calibration" / "standard_2026-12-18_a26_joint"
+    s = json.loads((d / "summary.json").read_text())
+    names = s["coupling"]["design"]["knobs"]
+    v = pd.read_csv(d / "verify_responses.csv")
+    best = s["verification"]["best"]["stage"]
+    heaps = v[v["stage"].isin([best, "joint_d", "joint_v1", "joint_v2", "joint_v3"])]
+    assert len(heaps) == 24
+
+    def x_of(df):
+        return [[math.log(r["p.young_scale"]), r["p.friction_ss"], r["p.rolling_ss"]]
+                for _, r in df.iterrows()]
+    assert names == ["young_scale", "friction_ss", "rolling_ss"]
+    end = s["coupling"]["model_at_end"]
+    xc = [end["fit"]["centre"][k] for k in names]
+    f = joint.fit_local_linear(x_of(heaps), heaps["r.angle_deg"], xc)
+    assert f.residual_sd == pytest.approx(end["fit"]["residual_sd"], rel=1e-6)
+    fin = s["final"]["angle"]["params"]
+    xe = [math.log(fin["young_scale"]), fin["friction_ss"], fin["rolling_ss"]]
+    # (the records hold the knobs to 6 digits, as the runs had them)
+    assert f(xe) == pytest.approx(end["angle_deg"], rel=1e-5)
+    assert f.ci95(xe) == pytest.approx(end["ci95"], rel=1e-5)
+    assert abs(f(xe) - 26.0) <= f.ci95(xe) and end["target_in_ci95"]
+    # the rounds' 4-heap means, as the summary reports them; none met both tests
+    for loop in s["coupling"]["loops"]:
+        a = heaps[heaps["stage"] == loop["angle"]["stage"]]["r.angle_deg"]
+        assert a.mean() == pytest.approx(loop["angle"]["mean"], rel=1e-12)
+        assert loop["score"] > 1
+    assert s["reached"] is False
