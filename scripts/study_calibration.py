@@ -791,8 +791,8 @@ def shear_run_obs(df, sigmas, x):
 
 def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target, jobs, summary,
                  save_summary):
-    """Solve the angle and the shear together (profile ``coupling_rule`` "joint"), while the
-    first shear check misses its tolerance.
+    """Solve the angle and the shear together (profile ``coupling_rule`` "joint") where the
+    first shear check or the angle's verification misses its tolerance.
 
     The sequential coupling (``coupling_rounds``) moves the shear's knobs for the shear, then the
     angle's for the angle; where one knob acts on both (soil-soil rolling friction: the heap's
@@ -815,8 +815,9 @@ def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target,
        repeat up to ``joint_rounds`` times, until both tests are met in one round.
 
     Returns like ``coupling_rounds``: {"angle", "shear_check", "coupling_rounds", "loops", "rule",
-    "joint": the fits at the end}; the best round is the one with the smallest
-    ``joint.joint_score``."""
+    "score"}: the end state is the round (or the first loop's state) with the smallest
+    ``joint.joint_score``. ``summary["coupling"]``: the design, each round with its fits and
+    predictions, and ``model_at_end`` (the angle's plane over every heap, read there)."""
     from paddydem import joint
     jk = prof["joint_knobs"]
     names = list(jk)
