@@ -817,7 +817,8 @@ def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target,
     Returns like ``coupling_rounds``: {"angle", "shear_check", "coupling_rounds", "loops", "rule",
     "score"}: the end state is the round (or the first loop's state) with the smallest
     ``joint.joint_score``. ``summary["coupling"]``: the design, each round with its fits and
-    predictions, and ``model_at_end`` (the angle's plane over every heap, read there)."""
+    predictions, ``model_at_end`` (the angle's plane over every heap, read there) and
+    ``pooled_rounds`` (``joint.pooled_rounds``: the rounds' heaps and checks as one point)."""
     from paddydem import joint
     jk = prof["joint_knobs"]
     names = list(jk)
@@ -949,6 +950,14 @@ def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target,
             "angle_deg": m, "ci95": half, "error_pct": calibration.percent_error(m, target),
             "target_in_ci95": bool(abs(m - target) <= half), "n_heaps": len(heaps),
             "fit": am.as_dict(names)}
+        # the rounds together, as one point (they lie close: each solve starts from the last)
+        pooled = joint.pooled_rounds(loops, target, sm.tvec)
+        if pooled:
+            summary["coupling"]["pooled_rounds"] = pooled
+            log(f"joint rounds pooled ({pooled['n_heaps']} heaps, knobs within "
+                f"{pooled['spread']}): angle {pooled['angle_deg']:.2f} +- "
+                f"{pooled['angle_ci95']:.2f} deg ({pooled['angle_err_pct']:+.2f} %), shear err "
+                f"{np.round(pooled['shear_err_pct'], 2)} %")
     return {"angle": end["angle"], "shear_check": end["shear_check"],
             "coupling_rounds": len([e for e in loops if "shear_check" in e]), "loops": loops,
             "rule": "joint", "score": end["score"]}

@@ -20,7 +20,7 @@ import numpy as np
 from paddydem import designs, heap
 
 __all__ = ["corner_points", "LocalLinear", "fit_local_linear", "ShearLocal", "solve_joint",
-           "joint_score"]
+           "joint_score", "pooled_rounds"]
 
 
 def corner_points(centre, half_steps):
@@ -185,3 +185,40 @@ def solve_joint(angle_model, shear_model, target_angle, target_taus, angle_tol_p
     x = least_squares(resid, x0, bounds=(lo, hi), method="dogbox", ftol=1e-12, xtol=1e-12,
                       gtol=1e-12).x
     return x, float(angle_model(x)), np.asarray(shear_model(x), float)
+
+
+def pooled_rounds(loops, target_angle, target_taus):
+    """Every verified round taken together: their heaps' mean angle with its 95 % CI (Student t)
+    and their checks' mean strength per stress, against the targets, and how far apart the
+    rounds' knobs lie (``spread``: max - min per knob, natural units). The rounds of one study
+    sit close together (each solve starts from the last), so this reads them as one point on 4x
+    the heaps and 3x the shear seeds of one round; ``spread`` says how far that holds.
+
+    ``loops``: ``summary["coupling"]["loops"]`` (each with "knobs", "angle" {"angles"} and
+    "shear_check" {"tau_Pa"}); rounds without both are skipped.
+
+    >>> loops = [{"knobs": {"f": 0.60}, "angle": {"angles": [25.0, 27.0]},
+    ...           "shear_check": {"tau_Pa": [58e3, 86e3]}},
+    ...          {"knobs": {"f": 0.64}, "angle": {"angles": [26.0, 28.0]},
+    ...           "shear_check": {"tau_Pa": [60e3, 84e3]}}]
+    >>> r = pooled_rounds(loops, 26.0, [59e3, 85e3])
+    >>> r["angle_deg"], round(r["angle_ci95"], 3), r["n_heaps"], r["shear_err_pct"], r["spread"]
+    (26.5, 2.054, 4, [0.0, 0.0], {'f': 0.04})
+    """
+    ok = [l for l in loops if "angle" in l and "shear_check" in l]
+    if not ok:
+        return None
+    ang = [a for l in ok for a in l["angle"]["angles"]]
+    m, half, sd = heap.mean_ci(ang)
+    taus = np.mean([l["shear_check"]["tau_Pa"] for l in ok], axis=0)
+    tt = np.asarray(target_taus, float)
+    err = 100 * (taus - tt) / tt
+    names = list(ok[0]["knobs"])
+    spread = {k: round(max(l["knobs"][k] for l in ok) - min(l["knobs"][k] for l in ok), 12)
+              for k in names}
+    return {"rounds": [l.get("round") for l in ok], "n_heaps": len(ang), "angle_deg": m,
+            "angle_ci95": half, "angle_sd": sd,
+            "angle_err_pct": 100 * (m - target_angle) / target_angle,
+            "target_in_ci95": bool(abs(m - target_angle) <= half),
+            "tau_Pa": taus.tolist(), "shear_err_pct": err.tolist(),
+            "spread": spread}

@@ -105,3 +105,23 @@ def test_the_frozen_joint_study_refits_from_its_records():
         assert a.mean() == pytest.approx(loop["angle"]["mean"], rel=1e-12)
         assert loop["score"] > 1
     assert s["reached"] is False
+
+
+@pytest.mark.parametrize("study, target, angle, shear", [
+    ("standard_2026-12-18_a26_joint", 26.0, 26.46, [1.01, 2.52, -1.39]),
+    ("standard_2026-12-18_a28_joint", 28.0, 28.71, [0.42, 1.20, -1.59])])
+def test_the_frozen_joint_rounds_pooled(study, target, angle, shear):
+    """The frozen studies' three joint rounds as one point (their knobs within 0.08 in friction
+    and 0.03 in rolling): 12 heaps put the target inside the angle's CI and 6 shear seeds put
+    every stress within 3 %, which no single round did at both (README of each folder)."""
+    import json
+    from paddydem import paths
+    s = json.loads((paths.DATA / "calibration" / study / "summary.json").read_text())
+    r = joint.pooled_rounds(s["coupling"]["loops"], target,
+                            list(s["target_shear_Pa"].values()))
+    assert r["n_heaps"] == 12 and r["target_in_ci95"]
+    assert r["angle_deg"] == pytest.approx(angle, abs=0.005)
+    assert r["shear_err_pct"] == pytest.approx(shear, abs=0.005)
+    assert max(map(abs, r["shear_err_pct"])) < 3.0
+    assert r["spread"]["friction_ss"] < 0.08 and r["spread"]["rolling_ss"] < 0.03
+    assert not any(l["score"] <= 1 for l in s["coupling"]["loops"])

@@ -208,7 +208,7 @@ def test_joint_rule_solves_both_tests_in_one_model(study, monkeypatch):
     # the shear's local correction: 1e5 Pa per unit rolling at every stress
     for f in cpl["loops"][0]["fits"]["shear"]:
         assert abs(f["slopes"]["rolling_ss"] - 1e5) < 1e3
-    assert "model_at_end" in cpl
+    assert "model_at_end" in cpl and cpl["pooled_rounds"]["n_heaps"] == 4
     stages = [c[1] for c in calls]
     i = stages.index("shear_check")
     assert stages[i + 1:i + 5] == ["shear_check", "joint_d", "shear_jd", "joint_v1"]
