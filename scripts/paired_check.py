@@ -10,8 +10,9 @@ finished runs (``status`` ok), and prints per level of ``--factor``: the number 
 and sd of ``--response``; then, per level against ``--reference``, the mean paired difference
 over the ``--pair`` values (seeds) that both levels have, its 95 % CI (Student t) and the paired
 t-test's p. The lift-speed and surface-energy checks of docs/calibration.md are read with it
-(one pairing column: a check paired by seed and stress, as the shear rate's, is not). A run duplicated across folders (same factor level and seed, e.g. a check that repeats a
-study's runs) counts once.
+(one pairing column: a check paired by seed and stress, as the shear rate's, is not). A run
+duplicated across folders (same factor level and seed, e.g. a check that repeats a study's
+runs) counts once.
 """
 import argparse
 import sys

@@ -125,6 +125,17 @@ def run_rows(scene, study, stage, rows, jobs):
     return df.set_index("description").loc[keep].reset_index()
 
 
+def knob_coord(name, value, log_knobs):
+    """A knob's model coordinate: its log for a knob in ``log_knobs`` (profile
+    ``shear_knobs_log``: the soil modulus factor acts by its log), else the value itself."""
+    return math.log(value) if name in log_knobs else float(value)
+
+
+def knob_value(name, coord, log_knobs):
+    """The inverse of ``knob_coord``."""
+    return math.exp(coord) if name in log_knobs else float(coord)
+
+
 def clip_params(values, scene="repose"):
     spec = parameters.scene_params(scene)
     out = {}
@@ -488,6 +499,15 @@ def pool_rounds(rounds, best, target):
 
 
 # ------------------------------------------------------------------ stage 6: direct shear
+def stress_suffix(sigma):
+    """The end of a shear run's description that names its normal stress [Pa]: ``_<kPa>k``.
+
+    >>> stress_suffix(50e3)
+    '_50k'
+    """
+    return f"_{int(sigma / 1e3)}k"
+
+
 def shear_rows(shear_base, knobs, sigmas, tag, seeds=None, extra=()):
     """Rows of one shear point at every stress; with ``seeds``, one row per seed and stress
     (descriptions ``<tag>_s<seed>_<kPa>k``), else on the base's seed (``<tag>_<kPa>k``).
@@ -495,10 +515,10 @@ def shear_rows(shear_base, knobs, sigmas, tag, seeds=None, extra=()):
     rows, that ``shear_taus`` averages with the others at their stress."""
     def seeded(s, seed):
         return dict(shear_base, **knobs, seed=int(seed), normal_stress=float(s),
-                    description=f"{tag}_s{seed}_{int(s / 1e3)}k")
+                    description=f"{tag}_s{seed}{stress_suffix(s)}")
     if not seeds:
         rows = [dict(shear_base, **knobs, normal_stress=float(s),
-                     description=f"{tag}_{int(s / 1e3)}k") for s in sigmas]
+                     description=f"{tag}{stress_suffix(s)}") for s in sigmas]
     else:
         rows = [seeded(s, seed) for seed in seeds for s in sigmas]
     return rows + [seeded(s, seed) for s, seed in extra]
@@ -528,7 +548,7 @@ def shear_taus(df, sigmas, n_each=1):
     out = []
     for s in sigmas:
         want = n_each.get(s, 1) if isinstance(n_each, dict) else n_each
-        sel = df.loc[df["description"].str.endswith(f"_{int(s / 1e3)}k"), "r.tau_strength_Pa"]
+        sel = df.loc[df["description"].str.endswith(stress_suffix(s)), "r.tau_strength_Pa"]
         if len(sel) != want:
             raise AllRunsFailed(f"shear: {len(sel)} of {want} runs finished at {s / 1e3:g} kPa "
                                 f"({', '.join(df['description'])})")
@@ -574,13 +594,11 @@ def shear_model(study, shear_base, prof, targets, jobs):
     logk = set(prof.get("shear_knobs_log", []))
 
     def fwd(k, v):
-        return math.log(v) if k in logk else v
-
-    def back(k, y):
-        return math.exp(y) if k in logk else y
+        return knob_coord(k, v, logk)
 
     def knobs_at(x):
-        return clip_params({k1: back(k1, x[0]), k2: back(k2, x[1])}, "shear")
+        return clip_params({k1: knob_value(k1, x[0], logk), k2: knob_value(k2, x[1], logk)},
+                           "shear")
 
     def to_x(knobs):
         return np.array([fwd(k1, knobs[k1]), fwd(k2, knobs[k2])])
@@ -783,7 +801,7 @@ def shear_run_obs(df, sigmas, x):
     for desc, tau in zip(df["description"], df["r.tau_strength_Pa"]):
         v = np.full(len(sigmas), np.nan)
         for j, s in enumerate(sigmas):
-            if desc.endswith(f"_{int(s / 1e3)}k"):
+            if desc.endswith(stress_suffix(s)):
                 v[j] = tau
         out.append((np.asarray(x[desc] if isinstance(x, dict) else x, float), v))
     return out
@@ -832,16 +850,14 @@ def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target,
     tol_a, tol_s = prof["angle_tolerance_pct"], prof["shear_tolerance_pct"]
 
     def fwd(k, v):
-        return math.log(v) if k in logk else float(v)
-
-    def back(k, y):
-        return math.exp(y) if k in logk else float(y)
+        return knob_coord(k, v, logk)
 
     def natural(x):
-        return clip_params({k: back(k, v) for k, v in zip(names, x)})
+        return clip_params({k: knob_value(k, v, logk) for k, v in zip(names, x)})
 
     xc = np.array([fwd(k, full[k]) for k in names])
-    h = np.array([math.log(jk[k]) if k in logk else float(jk[k]) for k in names])
+    # a log knob's half step is a factor: its log is the step in the model coordinate
+    h = np.array([fwd(k, jk[k]) for k in names])
 
     def box(x):
         # twice the design's half steps about the last verified point (a plane is a fit near its

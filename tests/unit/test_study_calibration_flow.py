@@ -230,13 +230,7 @@ def test_no_coupling_round_without_a_shear_miss(study):
 def test_the_older_order_runs_the_shear_after_the_box_behnken(study, monkeypatch):
     # shear_pins_first false (the studies frozen before 2026-12-17 d): PB -> SA -> BBD -> shear
     mod, calls, out = study
-    import shutil
-    cal = out / "cal"
-    shutil.copytree(mod.CAL, cal, ignore=shutil.ignore_patterns("standard_*", "dt_check_*"))
-    prof = json.loads((cal / "profiles.json").read_text())
-    prof["standard"]["shear_pins_first"] = False
-    (cal / "profiles.json").write_text(json.dumps(prof))
-    monkeypatch.setattr(mod, "CAL", cal)
+    with_profile(mod, monkeypatch, out, shear_pins_first=False)
     assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "old"]) == 0
     stages = [c[1] for c in calls]
     assert stages.index("bbd") < stages.index("shear_f") < stages.index("verify0")
