@@ -10,8 +10,12 @@ degenerate one.
   asserted);
 * the servo holds the normal stress within 5 % during shearing;
 * raising the cohesion (bond strength) raises the Mohr-Coulomb intercept much more than its
-  slope: the intercept gains > 5 kPa, the friction angle changes by < 5 deg, and the relative
-  change of the intercept is more than 3x the relative change of the slope;
+  slope: the intercept gains > 5 kPa, the relative change of the intercept is more than 3x the
+  relative change of the slope, and the friction angle changes by < 10 deg. Measured on seeds
+  1-4 (``tests/reference/shear_cohesion_seeds.py``, its output in ``shear_cohesion_seeds.txt``):
+  dc 33-43 kPa, rel_c / rel_slope 5.6-10.3, dphi -4.0 to -7.2 deg. Strong bonds do lower phi
+  by ~6 deg on every seed: the < 5 deg bound this test had until 2026-12-20 held on seed 1
+  alone (the packings then, seeds 2-4: -5.5 to -6.3 deg);
 * a 3x stiffer soil (``young_scale`` 12 against 4) overlaps less and is stronger at 150 kPa (why
   the calibration's shear stage pins the modulus);
 * a sample consolidated to the split plane is refused (``DegenerateSample``), not measured.
@@ -95,10 +99,11 @@ def test_cohesion_raises_intercept_not_slope(runs):
     rel_c = dc / abs(weak["c_Pa"])
     rel_slope = abs(strong["tan_phi"] - weak["tan_phi"]) / weak["tan_phi"]
     assert dc > 5e3, (weak, strong)
-    assert abs(strong["phi_deg"] - weak["phi_deg"]) < 5.0, (weak, strong)
     # relative change of the intercept > 3 x relative change of the slope (measured at
-    # young_scale 4: 1.72 vs 0.10)
+    # young_scale 4 on seeds 1-4: 5.6-10.3 x; seed 1 1.60 vs 0.28)
     assert rel_c > 3.0 * rel_slope, (weak, strong)
+    # the bonds lower phi a little (seeds 1-4: -4.0 to -7.2 deg), they do not remake the line
+    assert abs(strong["phi_deg"] - weak["phi_deg"]) < 10.0, (weak, strong)
 
 
 # ---------------------------------------------------------------- surface energy -> pull-off force

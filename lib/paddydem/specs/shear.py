@@ -22,7 +22,7 @@ from paddydem.parameters import Param
 # packing settles with; packing.get). The batch starts one run of each packing first
 # (batch.packing_first), so that two jobs do not wait for the same packing while another could be
 # generated beside it.
-PACKING_PARAMS = ("seed", "r_mean", "size_min", "size_max", "box_width", "half_height", "young_scale")
+PACKING_PARAMS = ("seed", "r_mean", "size_min", "size_max", "box_width", "half_height")
 
 PARAMS = [
     Param("normal_stress", 100e3, "Pa", 1e3, 1e6, "normal stress held by the top-platen servo "

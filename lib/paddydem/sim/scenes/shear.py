@@ -83,8 +83,13 @@ def run(params, run):
     umax = p["max_disp_frac"] * L
     A = L * L
     geom = packing.box((-L / 2, -L / 2, 0.0), (L / 2, L / 2, 2.0 * hh * 1.06))
-    pk = packing.get(geom, r, p["seed"], p["size_min"], p["size_max"], young=soil["young"],
-                     density=soil["density"], settle_friction=0.3)
+    # one packing per seed and box for every modulus: it settles under gravity at the data file's
+    # modulus (young_scale 1), and the consolidation below, at the scene's modulus, makes the
+    # sample's fabric. Keyed on the scaled modulus, 26 of a study's 48 shear runs generated a
+    # packing first (85 s against 25 s a run; docs/calibration.md)
+    pk = packing.get(geom, r, p["seed"], p["size_min"], p["size_max"],
+                     young=soil["young"] / p["young_scale"], density=soil["density"],
+                     settle_friction=0.3)
     O.reset()
     names = [SOIL, STEEL] + ([STUBBLE] if p["stubble_fraction"] > 0 else [])
     bonded = {SOIL: (p["bond_strength"], p["bond_strength"])} if p["bond_strength"] > 0 else None
