@@ -11,8 +11,9 @@ Prints
   2. the overhead of our probes: the same run with probes every ``probe_period`` steps vs
      probes every 100,000 steps (A/B wall time), and the time spent inside the probe callback
      (aim <= 10 %);
-  3. throughput of 2 simultaneous jobs vs 1 (aim >= 1.8x). Run this part only on an otherwise
-     idle machine (--skip-parallel otherwise);
+  3. throughput of 2 simultaneous jobs vs 1 (aim >= 1.8x), beside the same ratio for a
+     pure-Python loop (the machine's own scaling). Run this part only on an otherwise idle
+     machine (--skip-parallel otherwise);
   4. with --engine-timing, YADE's per-engine timing of one more run (bench/timed_job.py).
 Each run is a real job of scripts/sim_tillage.py in a temporary run root, one thread each.
 """
@@ -66,6 +67,24 @@ def quickperformance(cwd):
         return float(m.group(2)), int(m.group(1)), out
     m = re.findall(r"Performance\s+([0-9.eE+-]+)\s+iter/sec", out)
     return (float(m[-1]) if m else None), None, out
+
+
+# a fixed amount of pure-Python work (~3 s on this VM): the machine's own 2-process scaling,
+# printed beside the scene's, so a low 2-job figure can be told apart from a busy or throttled VM
+CPU_REFERENCE = "s = 0\nfor i in range(60_000_000):\n    s += i & 7\n"
+
+
+def cpu_reference_scaling():
+    """(2-process throughput / 1-process throughput, 1-process wall [s]) of CPU_REFERENCE."""
+    cmd = [sys.executable, "-c", CPU_REFERENCE]
+    t0 = time.time()
+    subprocess.run(cmd, check=True)
+    t1 = time.time() - t0
+    t0 = time.time()
+    ps = [subprocess.Popen(cmd) for _ in range(2)]
+    for p in ps:
+        p.wait()
+    return 2 * t1 / (time.time() - t0), t1
 
 
 def main():
@@ -123,6 +142,9 @@ def main():
             t2 = time.time() - t0
             print(f"  2 jobs on 2 cores: {2 * t1 / t2:.2f} x the throughput of 1 (aim >= 1.8x; "
                   f"1 job {t1:.1f} s, 2 jobs {t2:.1f} s)")
+            ref, tr = cpu_reference_scaling()
+            print(f"  machine reference (pure-Python loop, same 1 vs 2 processes): {ref:.2f} x "
+                  f"(1 process {tr:.1f} s); below ~1.9x the machine, not the scene, limits the above")
 
 
 if __name__ == "__main__":
