@@ -93,7 +93,7 @@ def true_strength_model():
     return np.linalg.solve(P, Y), targets
 
 
-def shear_table(n, curvatures=(0.0, 0.3)):
+def shear_table(n, curvatures=(0.0, 0.3), step_weights=(0.03, 0.1, 0.3)):
     mod = load_study()
     coef, targets = true_strength_model()
     sigmas = sorted(targets)
@@ -105,8 +105,9 @@ def shear_table(n, curvatures=(0.0, 0.3)):
         def truth(ys, f):
             la = math.log(ys)
             return (np.array([1, la, f, la * f]) @ coef) * (1 + curv * (la - math.log(3.9)) ** 2)
-        for rule in ("offset", "mean_offset"):
-            errs, edge = [], 0
+        for rule, step_w in (("offset", 0.0), ("mean_offset", 0.0)) + tuple(
+                ("mean_offset", w) for w in step_weights):
+            errs, edge, chosen = [], 0, []
             for i in range(n):
                 rng = random.Random(i)
 
@@ -118,14 +119,18 @@ def shear_table(n, curvatures=(0.0, 0.3)):
                         out.append({"description": r["description"], "r.tau_strength_Pa": tau})
                     return pd.DataFrame(out)
                 mod.run_rows = fake_run_rows
-                best, *_ = mod.stage_shear("mc", {"seed": 1}, dict(prof, shear_rule=rule),
-                                           targets, 1)
+                best, *_ = mod.stage_shear("mc", {"seed": 1}, dict(prof, shear_rule=rule,
+                                           shear_step_weight=step_w), targets, 1)
                 kn = best["knobs"]
+                chosen.append((kn[k1], kn[k2]))
                 errs.append(float(np.max(np.abs(100 * (truth(kn[k1], kn[k2]) - tvec) / tvec))))
                 edge += kn[k1] in r1 or kn[k2] in r2
-            rows.append({"curvature": curv, "rule": rule,
+            chosen = np.array(chosen)
+            rows.append({"curvature": curv, "rule": rule, "step_weight": step_w,
                          "median_true_max_err_pct": float(np.median(errs)),
-                         "mean_true_max_err_pct": float(np.mean(errs)), "at_box_edge": edge / n})
+                         "mean_true_max_err_pct": float(np.mean(errs)), "at_box_edge": edge / n,
+                         f"sd_{k1}": float(chosen[:, 0].std(ddof=1)),
+                         f"sd_{k2}": float(chosen[:, 1].std(ddof=1))})
     return rows
 
 

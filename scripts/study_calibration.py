@@ -581,9 +581,10 @@ def shear_model(study, shear_base, prof, targets, jobs):
     (the log of a knob in ``shear_knobs_log``), ``to_x(knobs)`` and ``knobs_at(x)`` between the
     two, the box ``lo``/``hi`` (the factorial's: the model is a fit there, not beyond),
     ``sigmas``, ``tvec`` (targets [Pa]), ``history`` (the corners), ``reach``
-    (``model_reach``), ``solve(x0, off)``: the knobs that bring ``model + off`` nearest the
-    targets (least squares on the relative errors, inside the box), and ``same(xa, xb)``: two
-    points within 1e-4 of the box."""
+    (``model_reach``), ``solve(x0, off, anchor)``: the knobs that bring ``model + off`` nearest
+    the targets (least squares on the relative errors, inside the box; with an ``anchor`` and
+    profile ``shear_step_weight`` w > 0, a step from the anchor of one box width costs as much
+    as a relative error w), and ``same(xa, xb)``: two points within 1e-4 of the box."""
     from types import SimpleNamespace
     from scipy.optimize import least_squares
     sigmas = sorted(targets)
@@ -626,8 +627,22 @@ def shear_model(study, shear_base, prof, targets, jobs):
     lo = [fwd(k1, min(r1)), fwd(k2, min(r2))]
     hi = [fwd(k1, max(r1)), fwd(k2, max(r2))]
 
-    def solve(x0, off=0.0):
-        return least_squares(lambda y: (model(y) + off - tvec) / tvec, x0, bounds=(lo, hi)).x
+    # the two knobs move the three strengths along nearly parallel lines (friction adds about
+    # the same to each, the modulus a little more at high stress), so the targets pin one
+    # combination well and the other poorly: one round's 3.5-8 % scatter, read as a model
+    # offset, moved soil friction 0.57 -> 0.80 in one step (2026-12-20), and the heap then needed
+    # 6-7 J/m2 of surface energy, where it scatters twice as much. The step weight makes a
+    # correction move the knobs no further than the misses ask (0: the plain solve)
+    step_w = float(prof.get("shear_step_weight", 0.0))
+    width = np.subtract(hi, lo)
+
+    def solve(x0, off=0.0, anchor=None):
+        def resid(y):
+            r = (model(y) + off - tvec) / tvec
+            if anchor is None or step_w <= 0:
+                return r
+            return np.concatenate([r, step_w * (y - anchor) / width])
+        return least_squares(resid, x0, bounds=(lo, hi)).x
 
     def same(xa, xb):
         # the same point to 1e-4 of the box: a solve that ends on a bound returns it to the 6th
@@ -679,7 +694,7 @@ def refine_shear(study, stage, shear_base, sm, prof, jobs, x, offs=(), history=N
         # correct the model by the observed offset (this round's, or the rounds' mean), re-solve
         offs.append(taus - sm.model(x))
         off = np.mean(offs, axis=0) if rule == "mean_offset" else offs[-1]
-        x = sm.solve(x, off)
+        x = sm.solve(x, off, anchor=x)
         if sm.same(x, sm.to_x(knobs)):
             log(f"{stage}: the corrected model gives the same knobs again; stopping")
             break
@@ -747,7 +762,7 @@ def coupling_rounds(study, prof, sm, fin, shear_base, check, knobs_now, full, be
             break
         x_now = sm.to_x(knobs_now)
         off0 = np.array(check["tau_Pa"]) - sm.model(x_now)
-        x_new = sm.solve(x_now, off0)
+        x_new = sm.solve(x_now, off0, anchor=x_now)
         entry = {"round": c, "from_check": check["stage"]}
         if sm.same(x_new, x_now):
             log(f"coupling {c}: the check's miss gives the same shear knobs; stopping")

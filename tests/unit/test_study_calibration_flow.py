@@ -502,3 +502,42 @@ def test_frozen_shear_sensitivities_rolling_moves_the_strength_surface_energy_do
         assert b_rl > 2 * e_rl and b_rl > 30         # [kPa per unit rolling]
     b50, _ = _paired_slope(se[se["p.normal_stress"] == 50e3], "p.surface_energy")
     assert b50 == pytest.approx(0.10, abs=0.01)
+
+
+@pytest.mark.parametrize("weight", [0.1, 0.3])
+def test_shear_step_weight_moves_friction_only_as_far_as_the_misses_ask(load_script, weight):
+    # the frozen study of 2026-12-20 (the seed-keyed shear packings): its corners' model and its
+    # first round's miss moved soil friction 0.574 -> 0.803 in one plain solve (the heap then
+    # needed 6-7 J/m2 of surface energy and scattered ~3.3 deg per heap). The weighted solve
+    # steps a fraction of that while the model's largest error stays within ~0.3 points
+    import numpy as np
+    mod = load_script("study_calibration")
+    mod.log = lambda *a, **k: None
+    s = json.loads((paths.DATA / "calibration" / "standard_2026-12-20_a26_seedkey_firstloop" /
+                    "summary.json").read_text())
+    hist = s["shear"]["history"]
+    targets = {float(k): v for k, v in s["target_shear_Pa"].items()}
+    sig = sorted(targets)
+    corners = {(h["knobs"]["young_scale"], h["knobs"]["friction_ss"]): h["tau_Pa"] for h in hist[:4]}
+
+    def corner_runs(scene, study, stage, rows, jobs):
+        return pd.DataFrame([{"description": r["description"], "r.tau_strength_Pa":
+                              corners[(r["young_scale"], r["friction_ss"])][sig.index(r["normal_stress"])]}
+                             for r in rows])
+    mod.run_rows = corner_runs
+    prof = json.loads((paths.DATA / "calibration" / "profiles.json").read_text())["standard"]
+    steps, errs = {}, {}
+    for w in (0.0, weight):
+        sm = mod.shear_model("w", {"seed": 1}, dict(prof, shear_step_weight=w), targets, 1)
+        x0 = sm.solve(np.array([(sm.lo[0] + sm.hi[0]) / 2, (sm.lo[1] + sm.hi[1]) / 2]))
+        # no anchor, no penalty: the first solve is the plain one at any weight
+        assert sm.knobs_at(x0)["friction_ss"] == pytest.approx(hist[4]["knobs"]["friction_ss"], abs=1e-4)
+        off = np.array(hist[4]["tau_Pa"]) - sm.model(x0)
+        x1 = sm.solve(x0, off, anchor=x0)
+        steps[w] = sm.knobs_at(x1)["friction_ss"] - sm.knobs_at(x0)["friction_ss"]
+        errs[w] = np.max(np.abs((sm.model(x1) + off - sm.tvec) / sm.tvec)) * 100
+    # the plain solve reproduces the recorded round 1 (friction 0.803)
+    assert steps[0.0] == pytest.approx(hist[5]["knobs"]["friction_ss"] - hist[4]["knobs"]["friction_ss"],
+                                       abs=1e-3)
+    assert 0 < steps[weight] < 0.3 * steps[0.0]
+    assert errs[weight] < errs[0.0] + 0.3

@@ -1,0 +1,8 @@
+#!/bin/bash
+# Seed 001's Table 13 in the simulation: single-shaft shallow tiller (CK) against the biaxial deep
+# tiller (DT) on the same packings (scripts/study_ck_vs_dt.py): burial rate, tillage depth and its
+# stability, flatness and power side by side with Fisher LSD letters over the seeds. Standard
+# profile: 6 runs, ~35 min on 2 cores (docs/tillage.md, "CK vs DT with the jam guard").
+set -euo pipefail
+profile="$1"; jobs="$2"
+/usr/bin/python3 scripts/study_ck_vs_dt.py --profile "$profile" -j "$jobs"
