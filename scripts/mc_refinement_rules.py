@@ -17,7 +17,9 @@ Produces the numbers quoted in docs/calibration.md ("Refinement rule", "Shear ro
   (log young_scale - log 3.9)^2): 0.3 puts the centre ~6 % below the corners, as the frozen rounds
   sat 2-6 % below). Columns: ``median_true_max_err_pct`` / ``mean_true_max_err_pct``, the true
   largest error over the stresses [%] at the chosen round; ``at_box_edge``: share whose chosen
-  knobs lie on the factorial's edge.
+  knobs lie on the factorial's edge; ``step_weight``: profile ``shear_step_weight`` (0 for both
+  rules, then "mean_offset" at 0.03 / 0.1 / 0.3); ``sd_<knob>``: the chosen knob's sd over the
+  studies.
 * **coupling**: the shear stage as above (bilinear truth, mean_offset), then the angle sets
   soil-soil rolling friction to 0.239 (the 28 deg study's BBD solution; the shear ran at 0.2)
   and the check runs there on the profile's ``shear_check_seeds``; without (``coupling_rounds``
