@@ -86,10 +86,12 @@ def run(params, run):
     # one packing per seed and box for every modulus: it settles under gravity at the data file's
     # modulus (young_scale 1), and the consolidation below, at the scene's modulus, makes the
     # sample's fabric. Keyed on the scaled modulus, 26 of a study's 48 shear runs generated a
-    # packing first (85 s against 25 s a run; docs/calibration.md)
-    pk = packing.get(geom, r, p["seed"], p["size_min"], p["size_max"],
-                     young=soil["young"] / p["young_scale"], density=soil["density"],
-                     settle_friction=0.3)
+    # packing first (85 s against 25 s a run; docs/calibration.md). Read from the data, not
+    # unscaled by division: the cache key is the exact float, and scaled / young_scale is off by
+    # one ulp for ~6 % of young_scale values, each of which would settle a packing of its own
+    settle_young = materials.load().material(SOIL)["young"]
+    pk = packing.get(geom, r, p["seed"], p["size_min"], p["size_max"], young=settle_young,
+                     density=soil["density"], settle_friction=0.3)
     O.reset()
     names = [SOIL, STEEL] + ([STUBBLE] if p["stubble_fraction"] > 0 else [])
     bonded = {SOIL: (p["bond_strength"], p["bond_strength"])} if p["bond_strength"] > 0 else None
