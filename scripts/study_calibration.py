@@ -579,8 +579,8 @@ def shear_model(study, shear_base, prof, targets, jobs):
 
     Returns a namespace: ``model(x)`` [Pa per stress] in the knobs' model coordinates ``x``
     (the log of a knob in ``shear_knobs_log``), ``to_x(knobs)`` and ``knobs_at(x)`` between the
-    two, the box ``lo``/``hi`` (the factorial's: the model is a fit there, not beyond),
-    ``sigmas``, ``tvec`` (targets [Pa]), ``history`` (the corners), ``reach``
+    two, the box ``lo``/``hi`` (the factorial's: the model is a fit there, not beyond) and its
+    ``centre``, ``sigmas``, ``tvec`` (targets [Pa]), ``history`` (the corners), ``reach``
     (``model_reach``), ``solve(x0, off, anchor)``: the knobs that bring ``model + off`` nearest
     the targets (least squares on the relative errors, inside the box; with an ``anchor`` and
     profile ``shear_step_weight`` w > 0, a step from the anchor of one box width costs as much
@@ -656,7 +656,8 @@ def shear_model(study, shear_base, prof, targets, jobs):
         log(f"shear: no point of the knobs' box meets the {prof['shear_tolerance_pct']} % "
             "tolerance in the model: the simulated strength's shape over the stresses is out of "
             "these two knobs' reach")
-    return SimpleNamespace(model=model, to_x=to_x, knobs_at=knobs_at, lo=lo, hi=hi, solve=solve, same=same,
+    return SimpleNamespace(model=model, to_x=to_x, knobs_at=knobs_at, lo=lo, hi=hi,
+                           centre=(np.array(lo) + np.array(hi)) / 2, solve=solve, same=same,
                            sigmas=sigmas, tvec=tvec, history=history, reach=reach)
 
 
@@ -706,9 +707,9 @@ def stage_shear(study, shear_base, prof, targets, jobs):
     sub-studies ``<study>_shear_v<k>``) from the model's best point.
     Returns (best round, history, sigmas, tvec, reach, model namespace)."""
     sm = shear_model(study, shear_base, prof, targets, jobs)
-    x = np.array([(sm.lo[0] + sm.hi[0]) / 2, (sm.lo[1] + sm.hi[1]) / 2])
     history = list(sm.history)
-    best = refine_shear(study, "shear_v", shear_base, sm, prof, jobs, sm.solve(x), history=history)
+    best = refine_shear(study, "shear_v", shear_base, sm, prof, jobs, sm.solve(sm.centre),
+                        history=history)
     return best, history, sm.sigmas, sm.tvec, sm.reach, sm
 
 

@@ -529,7 +529,7 @@ def test_shear_step_weight_moves_friction_only_as_far_as_the_misses_ask(load_scr
     steps, errs = {}, {}
     for w in (0.0, weight):
         sm = mod.shear_model("w", {"seed": 1}, dict(prof, shear_step_weight=w), targets, 1)
-        x0 = sm.solve(np.array([(sm.lo[0] + sm.hi[0]) / 2, (sm.lo[1] + sm.hi[1]) / 2]))
+        x0 = sm.solve(sm.centre)
         # no anchor, no penalty: the first solve is the plain one at any weight
         assert sm.knobs_at(x0)["friction_ss"] == pytest.approx(hist[4]["knobs"]["friction_ss"], abs=1e-4)
         off = np.array(hist[4]["tau_Pa"]) - sm.model(x0)
