@@ -149,7 +149,7 @@ def rolling_slopes(sigmas):
     return np.array(out)
 
 
-def coupling_table(n, rolling_final=0.239, target=28.0, se_slope=1.74):
+def coupling_table(n, rolling_final=0.239, target=28.0, se_slope=1.74, seed_sd=0.0):
     mod = load_study()
     coef, targets = true_strength_model()
     sigmas = sorted(targets)
@@ -170,6 +170,13 @@ def coupling_table(n, rolling_final=0.239, target=28.0, se_slope=1.74):
             rng = random.Random(i)
             count = {"repose": 0, "shear": 0}
             ref = {}
+            packing = {}
+
+            def packing_factor(seed):
+                # one factor per packing seed, drawn once per synthetic study (seed_sd > 0)
+                if seed not in packing:
+                    packing[seed] = rng.gauss(0.0, seed_sd) if seed_sd > 0 else 0.0
+                return packing[seed]
 
             def angle_true(r):
                 return (target + se_slope * (r["surface_energy"] - ref["se"])
@@ -185,7 +192,8 @@ def coupling_table(n, rolling_final=0.239, target=28.0, se_slope=1.74):
                                     "r.angle_deg": angle_true(r) + rng.gauss(0.0, 1.5)})
                         continue
                     j = sigmas.index(r["normal_stress"])
-                    tau = truth(r)[j] * (1 + rng.gauss(0.0, SHEAR_SCATTER[j]))
+                    tau = (truth(r)[j] * (1 + packing_factor(int(r.get("seed", 1))))
+                           * (1 + rng.gauss(0.0, SHEAR_SCATTER[j])))
                     out.append({"description": r["description"], "r.tau_strength_Pa": tau})
                 return pd.DataFrame(out)
             mod.run_rows = fake_run_rows
@@ -218,13 +226,14 @@ def coupling_table(n, rolling_final=0.239, target=28.0, se_slope=1.74):
             reached += (abs(final["angle"]["error_pct"]) <= prof["angle_tolerance_pct"]
                         and final["shear_check"]["reached"])
             r = dict(full, **final["angle"]["params"])
+            # the true strength of the packings' population (mean factor 0)
             e = float(np.max(np.abs(100 * (truth(r) - tvec) / tvec)))
             errs.append(e)
             within += e <= prof["shear_tolerance_pct"]
             aerrs.append(angle_true(r) - target)
             heaps.append(count["repose"])
             sruns.append(count["shear"])
-        rows.append({"se_slope": se_slope, "rule": rule, "rounds": rounds,
+        rows.append({"se_slope": se_slope, "seed_sd": seed_sd, "rule": rule, "rounds": rounds,
                      "median_true_max_err_pct": float(np.median(errs)),
                      "share_within_3pct": within / n, "share_reached": reached / n,
                      "rms_true_angle_err_deg": float(np.sqrt(np.mean(np.square(aerrs)))),
@@ -239,12 +248,16 @@ def main(argv=None):
     ap.add_argument("--coupling-studies", type=int, default=200)
     ap.add_argument("--se-slope", type=float, default=1.74,
                     help="the synthetic heap's slope in surface energy [deg per J/m2]")
+    ap.add_argument("--seed-sd", type=float, default=0.0,
+                    help="coupling table: sd of one factor per packing seed on the strength [-] "
+                         "(0.05: seeds 1-8 of data/calibration/standard_2026-12-20_a26_step_weight)")
     args = ap.parse_args(argv)
     # a count of 0 skips that table
     for n, table, fmt in ((args.angle_studies, angle_table, "%.3f"),
                           (args.shear_studies, shear_table, "%.2f"),
                           (args.coupling_studies,
-                           lambda k: coupling_table(k, se_slope=args.se_slope), "%.2f")):
+                           lambda k: coupling_table(k, se_slope=args.se_slope,
+                                                    seed_sd=args.seed_sd), "%.2f")):
         if n > 0:
             print(pd.DataFrame(table(n)).to_string(index=False, float_format=fmt))
             print()

@@ -60,6 +60,7 @@ centre run on two seeds (``<study>_sa_centre``), not from the PB mean.
 import argparse
 import json
 import math
+import re
 import sys
 from pathlib import Path
 
@@ -809,17 +810,23 @@ def coupling_rounds(study, prof, sm, fin, shear_base, check, knobs_now, full, be
             "coupling_rounds": sum(1 for e in loops if "shear_check" in e), "loops": loops}
 
 
-def shear_run_obs(df, sigmas, x):
-    """(x, strengths [Pa per stress], NaN but at the run's own stress) of every shear run of
-    ``df``: the observations of ``joint.ShearLocal``. ``x``: the runs' knobs, one vector for
-    all or {description: vector}."""
+def shear_run_obs(df, sigmas, x, seed=None):
+    """(x, strengths [Pa per stress], NaN but at the run's own stress, packing seed) of every
+    shear run of ``df``: the observations of ``joint.ShearLocal``. ``x``: the runs' knobs, one
+    vector for all or {description: vector}. The seed is the record's ``p.seed``, else the
+    ``_s<seed>_`` of a seeded row's description (``shear_rows``), else ``seed`` (the base's)."""
     out = []
-    for desc, tau in zip(df["description"], df["r.tau_strength_Pa"]):
+    seeds = df["p.seed"] if "p.seed" in df else [None] * len(df)
+    for desc, tau, sd in zip(df["description"], df["r.tau_strength_Pa"], seeds):
         v = np.full(len(sigmas), np.nan)
         for j, s in enumerate(sigmas):
             if desc.endswith(stress_suffix(s)):
                 v[j] = tau
-        out.append((np.asarray(x[desc] if isinstance(x, dict) else x, float), v))
+        if sd is None or (isinstance(sd, float) and math.isnan(sd)):
+            m = re.search(r"_s(\d+)_\d+k$", desc)
+            sd = int(m.group(1)) if m else seed
+        out.append((np.asarray(x[desc] if isinstance(x, dict) else x, float), v,
+                    None if sd is None else int(sd)))
     return out
 
 
@@ -839,13 +846,15 @@ def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target,
        stress on the shear's seed (``shear_jd``);
     b. the angle: a plane over every heap at the point and the corners
        (``joint.fit_local_linear``); the strengths: the shear stage's corners' model, corrected
-       per stress by a plane in the knobs it does not vary (``joint.ShearLocal``) over every run
-       of the check, the corners and the rounds;
+       by a relative plane in every joint knob, an offset per stress and a factor per packing
+       seed (``joint.ShearLocal``), fitted to every run of the check, the corners and the
+       rounds, and read as the mean over the check's packings;
     c. the knobs that bring the angle and the three strengths nearest their targets, errors in
        tolerance units (``joint.solve_joint``), inside twice the design's half steps about the
        last verified point and inside the corners' model box;
     d. heaps there on the next block of the verification seeds (``joint_v<c>``) and the shear
-       on the next block of the check's (``shear_check_j<c>``); both join the fits, and b-d
+       on the check's own seeds (``shear_check_j<c>``; the panel whose packings' factors the
+       model knows); both join the fits, and b-d
        repeat up to ``joint_rounds`` times, until both tests are met in one round.
 
     Returns like ``coupling_rounds``: {"angle", "shear_check", "coupling_rounds", "loops", "rule",
@@ -862,7 +871,6 @@ def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target,
     if missing:
         raise ValueError(f"profile: joint_knobs must hold the shear knobs {sm_names} (missing {missing})")
     sm_idx = [names.index(k) for k in sm_names]
-    other = [i for i, k in enumerate(names) if k not in sm_names]
     tol_a, tol_s = prof["angle_tolerance_pct"], prof["shear_tolerance_pct"]
 
     def fwd(k, v):
@@ -887,7 +895,8 @@ def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target,
     _, _, df_c = shear_check(study, check["stage"], shear_base, check["knobs"], best["params"],
                              sm.sigmas, sm.tvec, prof, jobs, seeds=check["seeds"] or None,
                              with_runs=True)
-    shears = shear_run_obs(df_c, sm.sigmas, xc)
+    seed0 = int(shear_base.get("seed", 1))
+    shears = shear_run_obs(df_c, sm.sigmas, xc, seed0)
     # a. the design
     corners = joint.corner_points(xc, h)
     seeds_d = prof.get("joint_corner_seeds", [1, 2])
@@ -910,7 +919,7 @@ def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target,
             srows.append(r)
             swhere[r["description"]] = xk
     dfs = run_rows("shear", study, "shear_jd", srows, jobs)
-    shears += shear_run_obs(dfs, sm.sigmas, swhere)
+    shears += shear_run_obs(dfs, sm.sigmas, swhere, seed0)
     design = {"knobs": names, "centre": natural(xc), "half_steps": dict(zip(names, h.tolist())),
               "corners": [natural(xk) for xk in corners], "heap_seeds": list(seeds_d),
               "n_heaps": len(dfh), "n_shear_runs": len(dfs)}
@@ -919,7 +928,11 @@ def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target,
 
     def base_model(x):
         return sm.model(np.asarray(x, float)[sm_idx])
-    first_seeds = check["seeds"]
+    # every round's check on the first check's packings (the panel): the model knows each
+    # packing's factor from the runs so far, and the check's mean over the panel is what it
+    # predicts. On fresh packings each round (the studies frozen before 2026-12-20 b) every
+    # check drew new factors (sd ~5 %, seeds 1-8 of 2026-12-20) that no model could know
+    panel = list(check["seeds"])
     start = {"angle": best, "shear_check": check,
              "score": joint.joint_score(best["error_pct"], check["err_pct"], tol_a, tol_s)}
     end, x_prev = start, xc
@@ -927,22 +940,22 @@ def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target,
     for c in range(1, int(prof.get("joint_rounds", 3)) + 1):
         # b. the fits over every run so far
         am = joint.fit_local_linear([x for x, _ in heaps], [a for _, a in heaps], xc)
-        shm = joint.ShearLocal(base_model, other, xc, shears)
+        shm = joint.ShearLocal(base_model, range(len(names)), xc, shears, population=panel)
         # c. the solve
         x, a_pred, t_pred = joint.solve_joint(am, shm, target, sm.tvec, tol_a, tol_s, *box(x_prev),
                                               x_prev)
         nk = natural(x)
         x = np.array([fwd(k, nk[k]) for k in names])      # as clipped and rounded
-        fits = {"angle": am.as_dict(names),
-                "shear": [dict(f.as_dict([names[i] for i in other]), sigma_Pa=s)
-                          for f, s in zip(shm.fits, sm.sigmas)]}
+        fits = {"angle": am.as_dict(names), "shear": dict(shm.as_dict(names),
+                                                          sigma_Pa=list(sm.sigmas))}
         entry = {"round": c, "knobs": nk, "n_heaps": len(heaps), "n_shear_runs": len(shears),
                  "predicted": {"angle_deg": a_pred, "angle_ci95": am.ci95(x),
                                "tau_Pa": t_pred.tolist(),
                                "err_pct": (100 * (t_pred - sm.tvec) / sm.tvec).tolist()},
                  "fits": fits}
         log(f"joint {c}: {nk}: the model gives angle {a_pred:.2f} +- {am.ci95(x):.2f} deg, "
-            f"shear err {np.round(100 * (t_pred - sm.tvec) / sm.tvec, 2)} %")
+            f"shear err {np.round(100 * (t_pred - sm.tvec) / sm.tvec, 2)} % (packing factors "
+            f"{ {k: round(v, 3) for k, v in shm.seed_factors().items()} })")
         # d. both tests there, on fresh seeds
         params = dict(full, **nk)
         seeds = round_seeds(prof["verify_seeds"], c)
@@ -959,8 +972,8 @@ def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target,
                "ci95": stat["ci95"], "std": stat["std"], "error_pct": err, "round": c}
         chk, _, df_k = shear_check(study, f"shear_check_j{c}", shear_base,
                                    {k: nk[k] for k in sm_names}, params, sm.sigmas, sm.tvec, prof,
-                                   jobs, seeds=round_seeds(first_seeds, c), with_runs=True)
-        shears += shear_run_obs(df_k, sm.sigmas, x)
+                                   jobs, seeds=panel, with_runs=True)
+        shears += shear_run_obs(df_k, sm.sigmas, x, seed0)
         score = joint.joint_score(err, chk["err_pct"], tol_a, tol_s)
         entry.update(angle=ang, shear_check=chk, score=score)
         loops.append(entry)

@@ -107,39 +107,124 @@ def fit_local_linear(xs, ys, centre):
 
 
 class ShearLocal:
-    """Strength at each stress [Pa]: a wide model of the shear knobs, corrected locally.
+    """Strength at each stress [Pa]: a wide model of the shear knobs, corrected locally, with
+    one factor per packing.
 
     ``base(x)`` -> strengths [Pa per stress] is the shear stage's corners' model, a fit over a
-    wide box of the knobs it varied (here the soil modulus and friction); it was measured at
-    other loose-soil values (the screening's centres). Here its residuals at the runs near the
-    point are fitted, per stress, by a plane in the knobs the base does not have (``other``,
-    indices into ``x``: rolling friction): an offset for the loose-soil values it was not
-    measured at, and a slope for the knob it does not know. The base keeps its (well measured)
-    slopes in its own knobs."""
+    wide box of the knobs it varied (the soil modulus and friction), measured on one packing
+    (the shear's seed) and at other loose-soil values (the screening's centres). The runs near
+    the point correct it by a multiplicative model fitted to all of them at once (least
+    squares on the log)::
 
-    def __init__(self, base, other, centre, obs):
-        """``obs``: (x, per-stress strengths [Pa]) of every run (NaN where a stress did not run)."""
+        tau_ij = base_j(x_i) * exp(a_j + b_j . (x_i - centre)[knobs] + delta_s(i))
+
+    ``a_j`` [-] an offset per stress (the loose-soil values the base was not measured at),
+    ``b_j`` [-/model unit] a relative slope per stress and knob in ``knobs`` (indices into
+    ``x``; the knobs the base does not have, and its own knobs where it errs locally; per
+    stress, as rolling friction adds +77 / +50 / +58 kPa per unit at 50 / 100 / 150 kPa,
+    data/calibration/shear_rolling_standard_2026-12-17d), and ``delta_s`` [-] one factor per
+    packing seed, shared by the stresses and knobs (the first seed's is 0): a packing makes
+    the whole strength stronger or weaker by one factor, so the log keeps the factor apart
+    from the knobs' effect (with a relative offset, 1 + a + delta, their product leaks into
+    both). The seed factor is why: with packings keyed on their seed, one seed's
+    packing is stronger or weaker by the same few per cent wherever it runs (the 26 deg study
+    of 2026-12-20: seeds 2-8 are 2-15 % weaker than seed 1, whose packing the shear stage ran
+    on), and a plane without it reads a point's seeds as the knobs' effect.
+
+    The model's strength (``__call__``) is the mean over ``population`` (seeds; default every
+    seed seen) of the packings' strengths: what the check on those seeds measures."""
+
+    def __init__(self, base, knobs, centre, obs, population=None):
+        """``obs``: (x, per-stress strengths [Pa] (NaN where a stress did not run), seed) of
+        every run; a 2-tuple is a run on one common seed."""
         self.base = base
-        self.other = list(other)
+        self.knobs = list(knobs)
         self.centre = np.asarray(centre, float)
-        xs = np.array([o[0] for o in obs], float)
-        taus = np.array([o[1] for o in obs], float)
-        res = taus - np.array([base(x) for x in xs])
-        self.fits = []
-        c_o = self.centre[self.other]
-        for j in range(taus.shape[1]):
-            ok = np.isfinite(res[:, j])
-            self.fits.append(fit_local_linear(xs[ok][:, self.other], res[ok, j], c_o))
+        rows = []
+        for o in obs:
+            x, taus = np.asarray(o[0], float), np.asarray(o[1], float)
+            seed = o[2] if len(o) > 2 else None
+            b = np.asarray(base(x), float)
+            for j in np.flatnonzero(np.isfinite(taus)):
+                rows.append((x, j, seed, math.log(taus[j] / b[j])))
+        if not rows:
+            raise ValueError("ShearLocal: no run")
+        self.n_stress = len(np.asarray(base(self.centre)))
+        self.seeds = sorted({r[2] for r in rows}, key=lambda s: (s is None, s))
+        self.population = list(population) if population else list(self.seeds)
+        unknown = [s for s in self.population if s not in self.seeds]
+        if unknown:
+            raise ValueError(f"ShearLocal: population seeds {unknown} have no run")
+        A = np.array([self._design(x, j, seed) for x, j, seed, _ in rows])
+        y = np.array([r[3] for r in rows])
+        p = A.shape[1]
+        if len(y) <= p:
+            raise ValueError(f"ShearLocal: {len(y)} observations for {p} coefficients")
+        if np.linalg.matrix_rank(A) < p:
+            raise ValueError("ShearLocal: the runs do not span every stress, knob and seed")
+        self.coef, *_ = np.linalg.lstsq(A, y, rcond=None)
+        res = y - A @ self.coef
+        self.n, self.dof = len(y), len(y) - p
+        self.residual_sd = math.sqrt(float(res @ res) / self.dof)
+        self._cu = np.linalg.inv(A.T @ A)
+
+    def _design(self, x, j, seed):
+        ns, k = self.n_stress, len(self.knobs)
+        row = np.zeros(ns * (1 + k) + len(self.seeds) - 1)
+        row[j] = 1.0
+        row[ns + j * k:ns + (j + 1) * k] = (np.asarray(x, float) - self.centre)[self.knobs]
+        if seed is not None and seed != self.seeds[0]:
+            row[ns * (1 + k) + self.seeds.index(seed) - 1] = 1.0
+        return row
+
+    def _weights(self):
+        # each population seed's share of the mean strength: exp(delta_s), normalised
+        f = self.seed_factors()
+        w = np.array([math.exp(f[s]) for s in self.population])
+        return w / w.sum(), float(np.mean(w))
+
+    def _mean_rows(self, x):
+        # the gradient of the log of the population's mean strength at x in the coefficients
+        w, _ = self._weights()
+        return np.array([w @ np.array([self._design(x, j, s) for s in self.population])
+                         for j in range(self.n_stress)])
+
+    def seed_factors(self):
+        """{seed: delta_s} [-] (log of the packing's strength over the first seed's), the
+        first seed's 0."""
+        ns, k = self.n_stress, len(self.knobs)
+        return dict(zip(self.seeds, [0.0] + self.coef[ns * (1 + k):].tolist()))
 
     def __call__(self, x):
         x = np.asarray(x, float)
-        return np.asarray(self.base(x), float) + np.array([f(x[self.other]) for f in self.fits])
+        _, mean_factor = self._weights()
+        rows = np.array([self._design(x, j, None) for j in range(self.n_stress)])
+        return np.asarray(self.base(x), float) * np.exp(rows @ self.coef) * mean_factor
 
     def ci95(self, x):
-        """95 % CI half widths [Pa per stress] of the local correction at ``x`` (the base's own
-        error is not in it)."""
+        """95 % CI half widths [Pa per stress] of the local correction at ``x`` (Student t,
+        to first order in the log; the base's own error is not in it)."""
         x = np.asarray(x, float)
-        return np.array([f.ci95(x[self.other]) for f in self.fits])
+        R = self._mean_rows(x)
+        half = heap.t975(self.dof) * self.residual_sd * np.sqrt(np.einsum("ij,jk,ik->i", R,
+                                                                          self._cu, R))
+        return self(x) * half
+
+    def as_dict(self, names=None):
+        """The fit for a summary: ``offsets`` a_j [-], ``slopes`` b_j [-/model unit] (one dict
+        per stress), their standard errors, ``seed_factors`` delta_s [-], ``population``,
+        ``residual_sd`` [-] (of the log), ``n`` observations and ``dof``."""
+        ns, k = self.n_stress, len(self.knobs)
+        names = names or [f"x{i}" for i in range(len(self.centre))]
+        se = self.residual_sd * np.sqrt(np.diag(self._cu))
+        def per_stress(v):
+            return [{names[i]: float(b) for i, b in zip(self.knobs, v[ns + j * k:ns + (j + 1) * k])}
+                    for j in range(ns)]
+        return {"offsets": self.coef[:ns].tolist(), "offsets_se": se[:ns].tolist(),
+                "slopes": per_stress(self.coef), "slopes_se": per_stress(se),
+                "seed_factors": {str(s): v for s, v in self.seed_factors().items()},
+                "population": [None if s is None else int(s) for s in self.population],
+                "residual_sd": self.residual_sd, "n": self.n, "dof": self.dof}
 
 
 def joint_score(angle_err_pct, shear_err_pct, angle_tol_pct, shear_tol_pct):

@@ -38,24 +38,47 @@ def test_fit_refuses_points_that_do_not_span_the_knobs():
         joint.fit_local_linear([[0, 0], [1, 0], [0, 1]], [1, 2, 3], [0, 0])
 
 
-def test_shear_local_keeps_the_base_slopes_and_learns_offset_and_rolling():
-    # base: the corners' model in (log modulus, friction), measured at another rolling friction;
-    # the truth adds an offset per stress and 1e5 Pa per unit rolling. Runs at one stress each
-    # (NaN elsewhere), as the study's runs are
+def test_shear_local_learns_offsets_slopes_and_packing_factors():
+    # base: the corners' model in (log modulus, friction), measured on packing 1 at another
+    # rolling friction; the truth: an offset per stress, a relative slope per stress in
+    # rolling and one in friction (the base errs there), and a factor per packing (seed). Runs at one stress
+    # each (NaN elsewhere), as the study's runs are: the corners on seed 1, the check's point
+    # on seeds 1-4
     sig = np.array([50e3, 100e3, 150e3])
     base = lambda x: 20e3 + sig * (0.3 + 0.2 * x[0]) + 10e3 * x[1]
-    truth = lambda x: base(x) + np.array([-2e3, 1e3, 3e3]) + 1e5 * (x[2] - 0.2)
     xc = np.array([1.3, 0.6, 0.17])
+    factor = {1: 0.0, 2: -0.08, 3: -0.12, 4: 0.02}
+
+    def truth(x, seed):
+        rel = (np.array([-0.04, 0.01, 0.03]) + 0.1 * (x[1] - 0.6)
+               + np.array([1.3, 0.6, 0.5]) * (x[2] - 0.17))
+        return base(x) * np.exp(rel + factor[seed])
+    runs = [(xc, s) for s in (1, 2, 3, 4)]
+    runs += [(x, 1) for x in joint.corner_points(xc, [0.22, 0.12, 0.04])]
     obs = []
-    for x in [xc] + list(joint.corner_points(xc, [0.22, 0.12, 0.04])):
+    for x, seed in runs:
         for j in range(3):
             v = np.full(3, np.nan)
-            v[j] = truth(x)[j]
-            obs.append((x, v))
-    m = joint.ShearLocal(base, [2], xc, obs)
-    probe = xc + [0.4, 0.3, -0.06]
-    assert np.allclose(m(probe), truth(probe), rtol=1e-9)
-    assert [round(f.coef[1]) for f in m.fits] == [100000] * 3
+            v[j] = truth(x, seed)[j]
+            obs.append((x, v, seed))
+    m = joint.ShearLocal(base, [0, 1, 2], xc, obs)
+    probe = xc + [0.1, -0.05, 0.02]
+    panel_mean = np.mean([truth(probe, s) for s in (1, 2, 3, 4)], axis=0)
+    assert np.allclose(m(probe), panel_mean, rtol=1e-9)
+    assert m.seed_factors() == pytest.approx(factor, abs=1e-12)
+    d = m.as_dict(["young_scale", "friction_ss", "rolling_ss"])
+    assert [b["rolling_ss"] for b in d["slopes"]] == pytest.approx([1.3, 0.6, 0.5])
+    assert [b["young_scale"] for b in d["slopes"]] == pytest.approx([0, 0, 0], abs=1e-9)
+    assert d["dof"] == 24 - 15
+    # the population a check reads: here packings 2 and 3 only
+    m23 = joint.ShearLocal(base, [0, 1, 2], xc, obs, population=[2, 3])
+    assert np.allclose(m23(probe), (truth(probe, 2) + truth(probe, 3)) / 2, rtol=1e-9)
+    # without the packing factors the same runs read seeds 2-3 as a lower strength at the
+    # centre, and the corners (all on seed 1) pull the other way: the prediction misses
+    m0 = joint.ShearLocal(base, [0, 1, 2], xc, [o[:2] for o in obs])
+    assert np.max(np.abs(m0(probe) / panel_mean - 1)) > 0.01
+    with pytest.raises(ValueError, match="population seeds \\[7\\]"):
+        joint.ShearLocal(base, [0, 1, 2], xc, obs, population=[1, 7])
 
 
 def test_solve_stays_in_its_box():

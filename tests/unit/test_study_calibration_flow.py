@@ -10,6 +10,7 @@ targets. The physics of the heap and the shear box is tested with real scenes in
 import json
 import math
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -32,6 +33,10 @@ def angle_of(p):
 #: 0 in most tests (test_coupling_rounds_bring_the_shear_back sets it)
 ROLLING_GAIN = 0.0
 
+#: [-] amplitude of a factor per packing seed on the made-up strength (sin(5 seed): seed 1
+#: -0.96, 2 -0.54, 3 +0.65, 4 +0.91 of it); 0 in most tests
+PACKING = 0.0
+
 
 def tau_of(p):
     # [Pa] Mohr-Coulomb line: the soil modulus (by its log) sets most of the slope, friction
@@ -39,7 +44,8 @@ def tau_of(p):
     # point the scenes measured no effect, docs/calibration.md)
     tan_phi = 0.1 + 0.2 * math.log(p.get("young_scale", 1.0)) + 0.1 * p["friction_ss"]
     cohesion = 5e3 + 25e3 * p["friction_ss"] + 1e3 * p.get("surface_energy", 0.0)
-    return cohesion + p["normal_stress"] * tan_phi + ROLLING_GAIN * (p.get("rolling_ss", 0.2) - 0.2)
+    return ((cohesion + p["normal_stress"] * tan_phi + ROLLING_GAIN * (p.get("rolling_ss", 0.2) - 0.2))
+            * (1.0 + PACKING * math.sin(5.0 * p["seed"])))
 
 
 def with_profile(mod, monkeypatch, out, **changes):
@@ -160,11 +166,12 @@ def test_coupling_rounds_bring_the_shear_back(study, monkeypatch):
     stages = [c[1] for c in calls]
     i = stages.index("shear_check")
     assert stages[i + 1:i + 3] == ["shear_c1v0", "verify_c1r0"]
-    # the checks on the profile's seeds 1-2, the coupling's next on the next block (3-4), none
-    # of them the shear rounds' runs again
+    # the checks on the profile's seeds, the coupling's next on the next block, none of them
+    # the shear rounds' runs again
     seeds = {c[1]: c[4] for c in calls}
-    assert seeds["shear_check"] == [1, 2] and seeds["shear_check_c1"] == [3, 4]
-    assert fin["shear_check"]["seeds"] == [2 * len(loops) + 1, 2 * len(loops) + 2]
+    panel = json.loads((mod.CAL / "profiles.json").read_text())["standard"]["shear_check_seeds"]
+    assert seeds["shear_check"] == panel and seeds["shear_check_c1"] == mod.round_seeds(panel, 1)
+    assert fin["shear_check"]["seeds"] == mod.round_seeds(panel, len(loops))
     assert stages[-1] == f"shear_check_c{len(loops)}"
     # the shared shear stage is not run again: the coupling's shear is per study
     assert {c[3] for c in calls if c[1].startswith("shear_c")} == {"cpl"}
@@ -173,11 +180,14 @@ def test_coupling_rounds_bring_the_shear_back(study, monkeypatch):
 def test_joint_rule_solves_both_tests_in_one_model(study, monkeypatch):
     # the standard profile's rule: the same rolling-coupled strength as above; the first check
     # misses, and one local model of both tests (a 4-point design around the check's point,
-    # then solve-and-verify rounds on fresh seeds) meets both at one point. Without the seed
-    # scatter the responses are planes (in the log of the modulus), so the model's first
-    # solution is the answer: one round
+    # then solve-and-verify rounds, heaps on fresh seeds, the shear on the check's packings)
+    # meets both at one point. Each packing (seed) makes the strength 3-5 % stronger or weaker
+    # wherever it runs, and the shear stage ran on seed 1 (-5.8 %): the model's packing factors
+    # carry that. Without the heap's seed scatter the responses are planes (in the log of the
+    # modulus) times the packing factor, so the model's first solution is the answer: one round
     import sys
     monkeypatch.setattr(sys.modules[__name__], "ROLLING_GAIN", 1e5)
+    monkeypatch.setattr(sys.modules[__name__], "PACKING", 0.06)
     monkeypatch.setattr(sys.modules[__name__], "JAG", 0.0)
     mod, calls, out = study
     assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "jnt"]) == 0
@@ -205,15 +215,25 @@ def test_joint_rule_solves_both_tests_in_one_model(study, monkeypatch):
     slopes = cpl["loops"][0]["fits"]["angle"]["slopes"]
     assert abs(slopes["friction_ss"] + 3.0) < 0.5 and abs(slopes["rolling_ss"] - 25.0) < 3.0
     assert abs(slopes["young_scale"] + 0.5) < 0.5
-    # the shear's local correction: 1e5 Pa per unit rolling at every stress
-    for f in cpl["loops"][0]["fits"]["shear"]:
-        assert abs(f["slopes"]["rolling_ss"] - 1e5) < 1e3
+    # the shear's local correction: 1e5 Pa per unit rolling at every stress (a slope of the
+    # log, read at seed 1's strength at the check's point), and each packing's factor against
+    # seed 1's
+    fs = cpl["loops"][0]["fits"]["shear"]
+    p1 = 1 + 0.06 * math.sin(5.0)
+    m = np.mean([1 + 0.06 * math.sin(5.0 * sd) for sd in first["seeds"]])
+    for b, t in zip(fs["slopes"], first["tau_Pa"]):
+        # (the log's slope of an additive truth changes over the corners by +-20 %: second
+        # order)
+        assert b["rolling_ss"] * t / m * p1 == pytest.approx(1e5, rel=0.1)
+    for sd, f in fs["seed_factors"].items():
+        assert f == pytest.approx(math.log((1 + 0.06 * math.sin(5.0 * int(sd))) / p1), abs=1e-3)
+    assert fs["population"] == first["seeds"]
     assert "model_at_end" in cpl and cpl["pooled_rounds"]["n_heaps"] == 4
     stages = [c[1] for c in calls]
     i = stages.index("shear_check")
     assert stages[i + 1:i + 5] == ["shear_check", "joint_d", "shear_jd", "joint_v1"]
     seeds = {c[1]: c[4] for c in calls}
-    assert seeds["joint_v1"] == [5, 6, 7, 8] and seeds["shear_check_j1"] == [3, 4]
+    assert seeds["joint_v1"] == [5, 6, 7, 8] and seeds["shear_check_j1"] == first["seeds"]
     assert not any(st.startswith(("shear_c1", "verify_c")) for st in stages)
 
 
@@ -395,8 +415,8 @@ def test_shear_rounds_fill_the_idle_core_with_a_second_seed_at_50_kpa(study, loa
     assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "j2", "-j", "2"]) == 0
     sizes = {c[1]: c[2] for c in calls}
     assert sizes["shear_v0"] == 4 and sizes["shear_f"] == 12
-    # the check on the profile's shear_check_seeds (2 x 3 runs: no core idle, nothing added)
-    assert sizes["shear_check"] == 6
+    # the check on the profile's shear_check_seeds (4 x 3 runs: no core idle, nothing added)
+    assert sizes["shear_check"] == 12
     assert mod.idle_fill([50e3, 100e3, 150e3], 3, 2, [1]) == [(50e3, 2)]
     assert mod.idle_fill([50e3, 100e3, 150e3], 6, 2, [1, 2]) == []
     rows = mod.shear_rows({"seed": 1}, {}, [50e3, 100e3], "v0_t", extra=[(50e3, 2)])
