@@ -148,3 +148,63 @@ def test_the_frozen_joint_rounds_pooled(study, target, angle, shear):
     assert max(map(abs, r["shear_err_pct"])) < 3.0
     assert r["spread"]["friction_ss"] < 0.08 and r["spread"]["rolling_ss"] < 0.03
     assert not any(l["score"] <= 1 for l in s["coupling"]["loops"])
+
+
+def test_the_frozen_packing_factor_rounds_refit_from_their_records():
+    """data/calibration/standard_2026-12-20b_a26_packing_factors: the shear model of each joint
+    round refitted from the frozen shear records (the corners' bilinear model, then every run
+    of the first check on seeds 1-4, the design's corners and the rounds before) gives the
+    summary's packing factors and predicted strengths; round 3 met both tests on the panel."""
+    import json
+    import math
+    import pandas as pd
+    from paddydem import paths
+    d = paths.DATA / "calibration" / "standard_2026-12-20b_a26_packing_factors"
+    s = json.loads((d / "summary.json").read_text())
+    runs = pd.read_csv(d / "shear_responses.csv")
+    runs = runs[runs["status"] == "ok"]
+    sig = sorted(runs["p.normal_stress"].unique())
+    cor = runs[runs["stage"] == "shear_f"]
+    coef = []
+    for sg in sig:
+        c = cor[cor["p.normal_stress"] == sg]
+        ly = np.log(c["p.young_scale"])
+        P = np.column_stack([np.ones(len(c)), ly, c["p.friction_ss"], ly * c["p.friction_ss"]])
+        coef.append(np.linalg.lstsq(P, c["r.tau_strength_Pa"], rcond=None)[0])
+    coef = np.array(coef)
+
+    def base(x):
+        return coef @ np.array([1.0, x[0], x[1], x[0] * x[1]])
+
+    def obs(df):
+        out = []
+        for _, r in df.iterrows():
+            v = np.full(len(sig), np.nan)
+            v[sig.index(r["p.normal_stress"])] = r["r.tau_strength_Pa"]
+            out.append(([math.log(r["p.young_scale"]), r["p.friction_ss"], r["p.rolling_ss"]],
+                        v, int(r["p.seed"])))
+        return out
+    names = s["coupling"]["design"]["knobs"]
+    cen = s["coupling"]["design"]["centre"]
+    xc = [math.log(cen["young_scale"]), cen["friction_ss"], cen["rolling_ss"]]
+    seen = ["shear_check", "shear_jd"]
+    tt = np.array([s["target_shear_Pa"][k] for k in sorted(s["target_shear_Pa"], key=float)])
+    for loop in s["coupling"]["loops"]:
+        m = joint.ShearLocal(base, [0, 1, 2], xc, obs(runs[runs["stage"].isin(seen)]),
+                             population=[1, 2, 3, 4])
+        want = loop["fits"]["shear"]["seed_factors"]
+        assert {str(k): v for k, v in m.seed_factors().items()} == pytest.approx(want, abs=1e-6)
+        k = loop["knobs"]
+        x = [math.log(k["young_scale"]), k["friction_ss"], k["rolling_ss"]]
+        # (the records hold the knobs to 6 digits, as the runs had them)
+        assert m(x) == pytest.approx(loop["predicted"]["tau_Pa"], rel=1e-4)
+        assert loop["shear_check"]["seeds"] == [1, 2, 3, 4]
+        seen.append(loop["shear_check"]["stage"])
+    assert names == ["young_scale", "friction_ss", "rolling_ss"]
+    last = s["coupling"]["loops"][-1]
+    assert last["score"] <= 1 and s["reached"] is True
+    assert max(map(abs, last["shear_check"]["err_pct"])) <= 3.0
+    assert abs(last["angle"]["error_pct"]) <= 0.5
+    # the packings: seeds 2-4 weaker than seed 1, on which the corners ran
+    assert all(v < -0.03 for kk, v in last["fits"]["shear"]["seed_factors"].items() if kk != "1")
+    assert np.max(np.abs(100 * (np.array(s["final"]["shear_check"]["tau_Pa"]) - tt) / tt)) <= 3.0
