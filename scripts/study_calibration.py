@@ -47,9 +47,10 @@ targets ``data/targets/calibration_targets.json`` unless given on the command li
    That is profile ``coupling_rule`` "sequential". The standard profile's "joint" rule
    (``joint_rounds``) solves both tests in one local model instead, while either misses: a
    4-point design around the check's point in ``joint_knobs`` (heaps ``_joint_d``, shear
-   ``_shear_jd``), planes of the angle and of the strengths' correction fitted to every run
-   there, the knobs that meet both (errors in tolerance units), and both tests at them on fresh
-   seeds (``_joint_v<c>``, ``_shear_check_j<c>``), which join the fits for the next round.
+   ``_shear_jd``), a plane of the angle and a correction of the strengths (with one factor per
+   packing seed) fitted to every run there, the knobs that meet both (errors in tolerance
+   units), and both tests at them: heaps on fresh seeds (``_joint_v<c>``), the shear on the
+   first check's packings (``_shear_check_j<c>``); they join the fits for the next round.
 
 With ``shear_pins_first`` (standard and paper profiles since 2026-12-17 d) stage 5 runs right
 after stage 1, at the PB centres of the loose-soil values, as sub-studies ``calib_<profile>_shear_*``
@@ -845,9 +846,9 @@ def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target,
        check's point: heaps on ``joint_corner_seeds`` (sub-study ``joint_d``), the shear at every
        stress on the shear's seed (``shear_jd``);
     b. the angle: a plane over every heap at the point and the corners
-       (``joint.fit_local_linear``); the strengths: the shear stage's corners' model, corrected
-       by a relative plane in every joint knob, an offset per stress and a factor per packing
-       seed (``joint.ShearLocal``), fitted to every run of the check, the corners and the
+       (``joint.fit_local_linear``); the strengths: the shear stage's corners' model times
+       exp(an offset per stress, a slope per stress in every joint knob, a factor per packing
+       seed) (``joint.ShearLocal``), fitted to every run of the check, the corners and the
        rounds, and read as the mean over the check's packings;
     c. the knobs that bring the angle and the three strengths nearest their targets, errors in
        tolerance units (``joint.solve_joint``), inside twice the design's half steps about the
@@ -956,7 +957,7 @@ def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target,
         log(f"joint {c}: {nk}: the model gives angle {a_pred:.2f} +- {am.ci95(x):.2f} deg, "
             f"shear err {np.round(100 * (t_pred - sm.tvec) / sm.tvec, 2)} % (packing factors "
             f"{ {k: round(v, 3) for k, v in shm.seed_factors().items()} })")
-        # d. both tests there, on fresh seeds
+        # d. both tests there: heaps on fresh seeds, the shear on the panel
         params = dict(full, **nk)
         seeds = round_seeds(prof["verify_seeds"], c)
         try:
