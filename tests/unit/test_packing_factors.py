@@ -78,3 +78,22 @@ def test_the_frozen_26_deg_study_ran_its_shear_stage_on_its_strongest_packing(lo
         mod.main([str(STEP_WEIGHT), "--out", str(out)])
     with pytest.raises(SystemExit, match="no shear_responses.csv"):
         mod.main([str(tmp_path / "nothing")])
+
+
+def test_twelve_packings_at_one_point_differ_by_one_factor_each():
+    """data/calibration/shear_packings_standard_2026-12-20 (36 runs: seeds 1-12 at the first
+    shear check's point, 50/100/150 kPa; README there): the packings scatter more at 50 kPa
+    than at 100-150, seed 1 (the shear stage's packing) is the strongest, and a packing's
+    deviation from the mean at one stress predicts its deviation at the next (the one factor
+    per seed that joint.ShearLocal fits)."""
+    runs = pd.read_csv(paths.DATA / "calibration" / "shear_packings_standard_2026-12-20"
+                       / "responses.csv")
+    tau = runs.pivot_table(index="p.seed", columns="p.normal_stress", values="r.tau_strength_Pa")
+    assert list(tau.index) == list(range(1, 13)) and list(tau.columns) == [50e3, 100e3, 150e3]
+    sd = (tau.std() / tau.mean()).to_numpy()
+    assert sd == pytest.approx([0.091, 0.042, 0.043], abs=0.002)
+    assert tau.idxmax().tolist() == [1, 1, 5] and tau.loc[1, 50e3] == pytest.approx(61921, abs=1)
+    dev = np.log(tau / tau.mean())
+    assert dev.corr().to_numpy()[[0, 1], [1, 2]].min() > 0.7
+    r = fit_packing_factors(runs)
+    assert r["residual_sd"] < 0.7 * r["residual_sd_without"] and r["between_sd"] > r["residual_sd"]
