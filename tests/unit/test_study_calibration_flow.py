@@ -561,3 +561,30 @@ def test_shear_step_weight_moves_friction_only_as_far_as_the_misses_ask(load_scr
                                        abs=1e-3)
     assert 0 < steps[weight] < 0.3 * steps[0.0]
     assert errs[weight] < errs[0.0] + 0.3
+
+
+@pytest.mark.parametrize("study, target, angle, shear", [
+    ("standard_2026-12-20b_a26_packing_factors", 26.0, 0.19, [2.92, 2.11, 0.40]),
+    ("standard_2026-12-20c_a28_packing_factors", 28.0, -0.31, [-0.69, -0.67, -2.83])])
+def test_a_frozen_study_met_both_criteria_by_its_own_records(study, target, angle, shear):
+    """A frozen study that says it met both tests (README there): its final angle is the mean
+    of >= 3 heaps of its final round within 0.5 % of the target, its final shear the mean over
+    the check's packing seeds within 3 % at every stress, each recomputed from the frozen run
+    records, not read from the summary alone."""
+    from paddydem.heap import mean_ci
+    d = paths.DATA / "calibration" / study
+    s = json.loads((d / "summary.json").read_text())
+    assert s["reached"] is True and s["target_angle_deg"] == target
+    fa, fs = s["final"]["angle"], s["final"]["shear_check"]
+    heaps = pd.read_csv(d / "verify_responses.csv")
+    heaps = heaps[(heaps["stage"] == fa["stage"]) & (heaps["status"] == "ok")]
+    assert sorted(heaps["p.seed"]) == fa["seeds"] and len(heaps) >= 3
+    m, ci, sd = mean_ci(list(heaps["r.angle_deg"]))
+    assert 100 * (m - target) / target == pytest.approx(angle, abs=0.005)
+    assert abs(100 * (m - target) / target) <= 0.5 and ci == pytest.approx(fa["ci95"])
+    runs = pd.read_csv(d / "shear_responses.csv")
+    runs = runs[(runs["stage"] == fs["stage"]) & (runs["status"] == "ok")]
+    assert sorted(runs["p.seed"].unique()) == fs["seeds"]
+    tau = runs.groupby("p.normal_stress")["r.tau_strength_Pa"].mean()
+    err = 100 * (tau.to_numpy() / np.array(list(s["target_shear_Pa"].values()), float) - 1)
+    assert err == pytest.approx(shear, abs=0.005) and np.abs(err).max() < 3.0
