@@ -33,7 +33,8 @@ targets ``data/targets/calibration_targets.json`` unless given on the command li
 6. Verification of the angle over ``verify_seeds`` at the optimum with the shear knobs that are
    loose-soil contact values too (profile ``angle_shares``): mean +- 95 % CI and error %. If the
    error exceeds the tolerance, up to ``refine_rounds`` corrections along the strongest BBD
-   factor the shear did not pin (each verified over the same seeds again): secant steps until
+   factor the shear did not pin (by the PB's coefficients where the BBD model has p >= alpha:
+   ``calibration.refine_order``; each verified over the same seeds again): secant steps until
    the target is bracketed, then guarded false position (``calibration.next_root_step``), which
    shrinks the bracket every round even though the seed mean is jagged.
 7. The shear once more at the final values (``summary.json`` "shear_check"). So the shear pins
@@ -1214,10 +1215,12 @@ def main(argv=None):
     surface_png(fit, bf, chosen["coded"], out_dir / "response_surface.png", target)
     params = dict(base2, **clip_params(chosen["natural"]))
     save_summary()
-    # strongest first by the coded coefficient (scale-free); slopes in deg per natural unit; no
-    # step longer than the BBD half range (the model's reach)
-    knobs = [(f.name, fit.coefficients[f.symbol] / f.half_range, abs(f.half_range))
-             for f in sorted(bf, key=lambda f: -abs(fit.coefficients[f.symbol]))]
+    # strongest first by the BBD's coded coefficient (scale-free), or by the PB's where the BBD
+    # has no signal (calibration.refine_order); slopes in deg per natural unit; no step longer
+    # than the BBD half range (the model's reach)
+    knobs, knob_source = calibration.refine_order(
+        bf, fit.coefficients, summary["bbd"]["p_model"], pb["effects"], facs, prof["alpha"])
+    summary["bbd"]["refine_order_from"] = knob_source
     report = list(chosen["natural"])
     if shear_done is None and not args.skip_shear:
         # 5. shear at the BBD optimum. It runs before the angle is verified because its knobs
@@ -1232,7 +1235,7 @@ def main(argv=None):
         save_summary()
         pinned = {k: v for k, v in sbest["knobs"].items() if k in prof["angle_shares"]}
     # 6. verification over the seeds at the optimum (with the shear's pinned values), refined
-    # along the strongest BBD factor not pinned by the shear, handing over at a bound
+    # along the strongest factor (refine_order) not pinned by the shear, handing over at a bound
     left = [kv for kv in knobs if kv[0] not in pinned]
     rounds, best = refine_angle(study, "verify", dict(params, **pinned), left or knobs[:1],
                                 list(dict.fromkeys(report + list(pinned))), target, prof,

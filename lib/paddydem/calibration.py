@@ -8,7 +8,7 @@ import math
 from paddydem import heap, paths
 
 __all__ = ["mohr_coulomb", "seed_summary", "load_targets", "percent_error", "next_root_step",
-           "log_interpolate_root", "pooled_line", "next_pooled_step"]
+           "log_interpolate_root", "pooled_line", "next_pooled_step", "refine_order"]
 
 
 def mohr_coulomb(sigmas, taus):
@@ -258,3 +258,44 @@ def next_pooled_step(xs, ys, target, slope, x_last=None, max_step=None, t_min=2.
     if max_step is not None and abs(x_new - x0) > max_step:
         x_new = x0 + math.copysign(max_step, x_new - x0)
     return round(x_new, 12)
+
+
+def refine_order(bbd_factors, bbd_coefs, bbd_p, pb_effects, pb_factors, alpha=0.05):
+    """The knobs along which the angle's verification is refined, strongest first, and where
+    their order came from.
+
+    ``bbd_factors`` / ``pb_factors``: the designs' ``designs.Factor`` (natural ranges);
+    ``bbd_coefs``: {symbol: coded coefficient [deg]} of the BBD's quadratic fit, ``bbd_p`` its
+    model p-value; ``pb_effects``: the screening's effects (dicts with ``symbol`` and ``coef``
+    [deg per coded unit of the PB range]). Returns ([(name, slope [deg per natural unit],
+    longest step [natural unit])], "bbd" or "pb"): the longest step is always the BBD's half
+    range (the model's reach).
+
+    With a significant BBD (p < ``alpha``) the order and slopes are its coded coefficients. A
+    BBD without signal orders its knobs by noise: at 30 deg (data/calibration/
+    standard_2026-12-20c_a30_partial) its largest coefficient was rolling friction (+1.16 deg,
+    model p 0.93), along which the angle did not rise, while surface energy was the screening's
+    one significant factor. Then the PB's coefficients (over the PB's ranges) decide.
+
+    >>> from paddydem.designs import Factor
+    >>> bbd = [Factor("surface_energy", 4.5, 7.5, symbol="D"), Factor("rolling_ss", 0.246, 0.338, symbol="C")]
+    >>> pb = [Factor("surface_energy", 0.0, 6.0, symbol="D"), Factor("rolling_ss", 0.05, 0.35, symbol="C")]
+    >>> eff = [{"symbol": "D", "coef": 7.41}, {"symbol": "C", "coef": 4.53}]
+    >>> order, src = refine_order(bbd, {"D": -0.33, "C": 1.16}, 0.93, eff, pb)
+    >>> src, [(n, round(s, 2), round(r, 3)) for n, s, r in order]
+    ('pb', [('surface_energy', 2.47, 1.5), ('rolling_ss', 30.2, 0.046)])
+    >>> refine_order(bbd, {"D": -0.33, "C": 1.16}, 0.01, eff, pb)[1]
+    'bbd'
+    """
+    if bbd_p < alpha:
+        coef = {f.symbol: bbd_coefs[f.symbol] / f.half_range for f in bbd_factors}
+        rank = {f.symbol: abs(bbd_coefs[f.symbol]) for f in bbd_factors}
+        source = "bbd"
+    else:
+        pbf = {f.symbol: f for f in pb_factors}
+        pbc = {e["symbol"]: e["coef"] for e in pb_effects}
+        coef = {f.symbol: pbc[f.symbol] / pbf[f.symbol].half_range for f in bbd_factors}
+        rank = {f.symbol: abs(pbc[f.symbol]) for f in bbd_factors}
+        source = "pb"
+    return ([(f.name, coef[f.symbol], abs(f.half_range))
+             for f in sorted(bbd_factors, key=lambda f: -rank[f.symbol])], source)

@@ -98,6 +98,8 @@ def test_angle_and_shear_targets_reached_jointly(study):
     # angle is refined on what is left, at the pinned values
     ver = s["verification"]
     assert set(ver["pinned_by_shear"]) <= {"young_scale", "friction_ss"}
+    # the made-up angle is smooth, so its BBD is significant and orders the refinement's knobs
+    assert s["bbd"]["p_model"] < 0.05 and s["bbd"]["refine_order_from"] == "bbd"
     assert ver["pinned_by_shear"]
     assert not set(ver["angle_knobs"]) & set(ver["pinned_by_shear"])
     for k, v in ver["pinned_by_shear"].items():
