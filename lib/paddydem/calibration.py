@@ -287,15 +287,11 @@ def refine_order(bbd_factors, bbd_coefs, bbd_p, pb_effects, pb_factors, alpha=0.
     >>> refine_order(bbd, {"D": -0.33, "C": 1.16}, 0.01, eff, pb)[1]
     'bbd'
     """
+    # the coded coefficients [deg] that rank the knobs and the half ranges they are coded over
     if bbd_p < alpha:
-        coef = {f.symbol: bbd_coefs[f.symbol] / f.half_range for f in bbd_factors}
-        rank = {f.symbol: abs(bbd_coefs[f.symbol]) for f in bbd_factors}
-        source = "bbd"
+        coded, design, source = bbd_coefs, bbd_factors, "bbd"
     else:
-        pbf = {f.symbol: f for f in pb_factors}
-        pbc = {e["symbol"]: e["coef"] for e in pb_effects}
-        coef = {f.symbol: pbc[f.symbol] / pbf[f.symbol].half_range for f in bbd_factors}
-        rank = {f.symbol: abs(pbc[f.symbol]) for f in bbd_factors}
-        source = "pb"
-    return ([(f.name, coef[f.symbol], abs(f.half_range))
-             for f in sorted(bbd_factors, key=lambda f: -rank[f.symbol])], source)
+        coded, design, source = {e["symbol"]: e["coef"] for e in pb_effects}, pb_factors, "pb"
+    half = {f.symbol: f.half_range for f in design}
+    return ([(f.name, coded[f.symbol] / half[f.symbol], abs(f.half_range))
+             for f in sorted(bbd_factors, key=lambda f: -abs(coded[f.symbol]))], source)

@@ -573,7 +573,7 @@ def test_a_frozen_study_met_both_criteria_by_its_own_records(study, target, angl
     of >= 3 heaps of its final round within 0.5 % of the target, its final shear the mean over
     the check's packing seeds within 3 % at every stress, each recomputed from the frozen run
     records, not read from the summary alone."""
-    from paddydem.heap import mean_ci
+    from paddydem.calibration import percent_error, seed_summary
     d = paths.DATA / "calibration" / study
     s = json.loads((d / "summary.json").read_text())
     assert s["reached"] is True and s["target_angle_deg"] == target
@@ -581,12 +581,13 @@ def test_a_frozen_study_met_both_criteria_by_its_own_records(study, target, angl
     heaps = pd.read_csv(d / "verify_responses.csv")
     heaps = heaps[(heaps["stage"] == fa["stage"]) & (heaps["status"] == "ok")]
     assert sorted(heaps["p.seed"]) == fa["seeds"] and len(heaps) >= 3
-    m, ci, sd = mean_ci(list(heaps["r.angle_deg"]))
-    assert 100 * (m - target) / target == pytest.approx(angle, abs=0.005)
-    assert abs(100 * (m - target) / target) <= 0.5 and ci == pytest.approx(fa["ci95"])
+    stat = seed_summary(heaps["r.angle_deg"])
+    err_angle = percent_error(stat["mean"], target)
+    assert err_angle == pytest.approx(angle, abs=0.005)
+    assert abs(err_angle) <= 0.5 and stat["ci95"] == pytest.approx(fa["ci95"])
     runs = pd.read_csv(d / "shear_responses.csv")
     runs = runs[(runs["stage"] == fs["stage"]) & (runs["status"] == "ok")]
     assert sorted(runs["p.seed"].unique()) == fs["seeds"]
     tau = runs.groupby("p.normal_stress")["r.tau_strength_Pa"].mean()
-    err = 100 * (tau.to_numpy() / np.array(list(s["target_shear_Pa"].values()), float) - 1)
+    err = percent_error(tau.to_numpy(), np.array(list(s["target_shear_Pa"].values()), float))
     assert err == pytest.approx(shear, abs=0.005) and np.abs(err).max() < 3.0
