@@ -354,6 +354,46 @@ def jkr_to_dmt_gamma(surface_energy):
     return 0.375 * surface_energy
 
 
+def damped_step_factor(restitution):
+    """Critical-step factor sqrt(1 + zeta^2) - zeta of a contact damped to ``restitution`` [-].
+
+    The explicit (central-difference) integration of a spring of angular frequency w with a
+    dashpot of damping ratio zeta is stable for dt < (2 / w) (sqrt(1 + zeta^2) - zeta): a low
+    restitution's stiffer dashpot needs a smaller step than the spring alone. zeta is YADE's
+    Hertz-Mindlin damping (Ip2_FrictMat_FrictMat_MindlinPhys after Tsuji 1992 / Antypov & Elliott
+    2011): zeta = sqrt(5/6) beta, beta = -ln e / sqrt(ln^2 e + pi^2). 1 for an elastic contact
+    (e = 1), falling to 0 as e -> 0. Used by the scenes' ``dt_damping`` rule.
+
+    >>> round(damped_step_factor(1.0), 3), round(damped_step_factor(0.4), 3), round(damped_step_factor(0.2), 3)
+    (1.0, 0.777, 0.667)
+    """
+    e = float(restitution)
+    if not 0.0 < e <= 1.0:
+        raise ValueError(f"restitution {restitution!r} not in (0, 1]")
+    log_e = math.log(e)
+    zeta = math.sqrt(5.0 / 6.0) * -log_e / math.sqrt(log_e ** 2 + math.pi ** 2)
+    return math.sqrt(1.0 + zeta ** 2) - zeta
+
+
+def scene_step_factor(params, restitution_names, bonded=False, bonded_cap=0.2):
+    """Time step / P-wave time step [-] of a scene run with ``params``.
+
+    ``dt_factor``, times (rule ``dt_damping``) :func:`damped_step_factor` of the lowest of the
+    ``restitution_names`` values in ``params`` (the pairs the scene has); bonded soil is capped at
+    ``bonded_cap`` (the linear bonded law with moment springs is unstable above ~0.25 x P-wave).
+
+    >>> scene_step_factor({"dt_factor": 0.5, "dt_damping": False, "restitution_ss": 0.2}, ["restitution_ss"])
+    0.5
+    >>> round(scene_step_factor({"dt_factor": 1.0, "dt_damping": True, "restitution_ss": 0.4,
+    ...                          "restitution_sw": 0.2}, ["restitution_ss", "restitution_sw"]), 3)
+    0.667
+    """
+    f = float(params["dt_factor"])
+    if params.get("dt_damping"):
+        f *= damped_step_factor(min(float(params[n]) for n in restitution_names))
+    return min(f, bonded_cap) if bonded else f
+
+
 def dmt_pull_off(gamma, r1, r2=None):
     """Pull-off force 4 pi gamma R* [N] of YADE's DMT adhesion; r2=None for a flat wall [m]."""
     rstar = r1 if r2 is None else r1 * r2 / (r1 + r2)

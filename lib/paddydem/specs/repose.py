@@ -71,7 +71,16 @@ PARAMS = [
           "(docs/calibration.md). Above 1: the soil modulus that the direct-shear test pins "
           "(calibration standard profile, 'shear_knobs'); the heap then uses the same soil",
           "seed 001 §2.1; direct-shear calibration (docs/calibration.md)"),
-    Param("dt_factor", 0.5, "-", 0.05, 0.9, "time step / P-wave time step", "numerical"),
+    Param("dt_factor", 0.5, "-", 0.05, 1.2, "time step / P-wave time step; with dt_damping, "
+          "the step / (P-wave step x the damped-oscillator factor of the lowest restitution). "
+          "Without dt_damping keep it <= 0.5 where a restitution is 0.2: at 0.8 such heaps did "
+          "not come to rest (docs/calibration.md)", "numerical"),
+    Param("dt_damping", False, "-", doc="time-step rule: False, dt = dt_factor x the P-wave step "
+          "(the rule of every study frozen before 2026-12-21); True, that x sqrt(1 + zeta^2) - "
+          "zeta, the explicit integration's critical-step factor of a dashpot damped to the "
+          "scene's lowest restitution (restitution_ss, restitution_sw, and restitution_sb with "
+          "stubble; sim.materials.damped_step_factor: 0.78 at e 0.4, 0.67 at e 0.2)",
+          source="numerical (central-difference stability of a damped spring)", kind="bool"),
     Param("alpha_kr", 1.0, "-", 0.01, 100.0, "rolling stiffness k_r = alpha_kr E* R^3 [N m/rad]",
           "numerical"),
     Param("settle_max_s", 3.0, "s", 0.1, 60.0, "max simulated time for the heap to come to rest "
@@ -94,7 +103,8 @@ PARAMS = [
 def relative_cost(row, given):
     """Expected wall time of a heap relative to the others of its study [arbitrary units]:
     spheres x steps ~ (cyl_radius^2 fill_height / r_mean^3) x (fill_height / lift_speed) / dt,
-    with the time step dt ~ dt_factor r_mean / sqrt(young_scale) (P-wave). On the 58 heaps of
+    with the time step dt ~ dt_factor r_mean / sqrt(young_scale) (P-wave; times the damped
+    factor with ``dt_damping``). On the 58 heaps of
     data/calibration/standard_2026-12-20d_a30_blocks the steps follow it with correlation 0.92
     (the PB's at x1 modulus against the rest at x3.4-3.7: twice the steps). ``given`` is not
     needed (no presets). Used to order a batch and to forecast it (paddydem.batch).
@@ -104,8 +114,17 @@ def relative_cost(row, given):
     >>> round(relative_cost(dict(base, young_scale=4.0), set()) / relative_cost(base, set()), 6)
     2.0
     """
+    from paddydem.sim.materials import scene_step_factor
     p = {q.name: q.default for q in PARAMS}
     p.update(row)
     spheres = p["cyl_radius"] ** 2 * p["fill_height"] / p["r_mean"] ** 3
-    steps = (p["fill_height"] / p["lift_speed"]) * p["young_scale"] ** 0.5 / (p["dt_factor"] * p["r_mean"])
+    dt = scene_step_factor(p, restitution_names(p))
+    steps = (p["fill_height"] / p["lift_speed"]) * p["young_scale"] ** 0.5 / (dt * p["r_mean"])
     return spheres * steps
+
+
+def restitution_names(params):
+    """The restitution columns of the contact pairs a heap has (its time-step rule reads the
+    lowest): soil-soil, soil-steel, and soil-stubble when there is stubble."""
+    return ["restitution_ss", "restitution_sw"] + (
+        ["restitution_sb"] if params["stubble_fraction"] > 0 else [])

@@ -112,8 +112,12 @@ def run(params, run):
                  NewtonIntegrator(damping=p["local_damping"], gravity=(0, 0, -9.81),
                                   dampGravity=False)] + extra + [
                  PyRunner(command="_paddydem_repose_cull()", iterPeriod=200)]
-    # the linear bonded law with moment springs (alphaKr 2) is unstable above ~0.25 x P-wave
-    O.dt = (min(p["dt_factor"], BONDED_DT_FACTOR) if bonded else p["dt_factor"]) * utils.PWaveTimeStep()
+    # the linear bonded law with moment springs (alphaKr 2) is unstable above ~0.25 x P-wave;
+    # dt_damping: a low restitution's stiff dashpot needs a smaller step (materials.damped_step_factor)
+    from paddydem.specs.repose import restitution_names
+    step_factor = materials.scene_step_factor(p, restitution_names(p), bonded=bool(bonded),
+                                              bonded_cap=BONDED_DT_FACTOR)
+    O.dt = step_factor * utils.PWaveTimeStep()
     # 1. the rebuilt column must be at rest before the lift (its law differs from the packing's)
     info0 = packing.settle_in_scene(O, None, max_steps=int(2.0 / O.dt), chunk=200, unb_tol=0.05,
                                     ke_tol=1e-5, min_steps=400)
@@ -178,7 +182,7 @@ def run(params, run):
         "at_rest": bool(ok), "final_unbalanced": info.get("unbalanced"),
         "final_ke_ratio": info.get("ke_ratio"), "presettle_steps": info0["steps"],
         "lift_steps": steps_lifted, "lift_height_m": steps_lifted * O.dt * p["lift_speed"],
-        "steps": steps, "dt_s": O.dt, "sim_time_s": steps * O.dt, "wall_s": wall,
+        "steps": steps, "dt_s": O.dt, "dt_pwave_factor": step_factor, "sim_time_s": steps * O.dt, "wall_s": wall,
         "particle_steps_per_s": len(pk) * steps / wall if wall > 0 else None,
         "packing_file": pk.path.name if pk.path else "",
         "packing_solid_fraction": pk.meta.get("solid_fraction"),
