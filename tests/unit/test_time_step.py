@@ -37,17 +37,21 @@ def test_factor_falls_with_restitution_and_rejects_bad_values():
 
 
 def test_scene_step_reads_the_lowest_restitution_of_the_pairs_present():
-    p = {"dt_factor": 1.0, "dt_damping": True, "restitution_ss": 0.4, "restitution_sw": 0.6,
-         "restitution_sb": 0.1, "stubble_fraction": 0.0}
-    names = repose.restitution_names(p)
-    assert names == ["restitution_ss", "restitution_sw"]       # no stubble: sb not present
-    assert materials.scene_step_factor(p, names) == pytest.approx(materials.damped_step_factor(0.4))
-    p["stubble_fraction"] = 0.1
-    assert materials.scene_step_factor(p, repose.restitution_names(p)) == pytest.approx(
-        materials.damped_step_factor(0.1))
+    mset = materials.load().with_pairs({("soil_plough", "soil_plough", "restitution"): 0.4,
+                                        ("soil_plough", "steel", "restitution"): 0.6,
+                                        ("soil_plough", "stubble", "restitution"): 0.1,
+                                        ("steel", "steel", "restitution"): 0.01}, why="test")
+    low = materials.lowest_restitution(mset, ["soil_plough", "steel"])
+    assert low == 0.4                    # no stubble; steel-steel pairs never touch
+    assert materials.lowest_restitution(mset, ["soil_plough", "steel", "stubble"]) <= 0.1
+    p = {"dt_factor": 1.0, "dt_damping": True}
+    assert materials.scene_step_factor(p, low) == pytest.approx(materials.damped_step_factor(0.4))
     # the plain rule ignores restitution; bonded soil keeps its cap
-    assert materials.scene_step_factor(dict(p, dt_damping=False), names) == 1.0
-    assert materials.scene_step_factor(p, names, bonded=True, bonded_cap=0.2) == 0.2
+    assert materials.scene_step_factor(dict(p, dt_damping=False), low) == 1.0
+    assert materials.scene_step_factor(p, low, bonded=True, bonded_cap=0.2) == 0.2
+    # the cost model reads the heap's restitution columns, stubble's only with stubble
+    assert repose.restitution_names({"stubble_fraction": 0.0}) == ["restitution_ss", "restitution_sw"]
+    assert "restitution_sb" in repose.restitution_names({"stubble_fraction": 0.1})
 
 
 def test_heap_cost_follows_the_step():

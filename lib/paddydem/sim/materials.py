@@ -375,23 +375,32 @@ def damped_step_factor(restitution):
     return math.sqrt(1.0 + zeta ** 2) - zeta
 
 
-def scene_step_factor(params, restitution_names, bonded=False, bonded_cap=0.2):
+def scene_step_factor(params, restitution, bonded=False, bonded_cap=0.2):
     """Time step / P-wave time step [-] of a scene run with ``params``.
 
-    ``dt_factor``, times (rule ``dt_damping``) :func:`damped_step_factor` of the lowest of the
-    ``restitution_names`` values in ``params`` (the pairs the scene has); bonded soil is capped at
-    ``bonded_cap`` (the linear bonded law with moment springs is unstable above ~0.25 x P-wave).
+    ``dt_factor``, times (rule ``dt_damping``) :func:`damped_step_factor` of ``restitution``, the
+    lowest restitution of the contact pairs the scene has (:func:`lowest_restitution`); bonded
+    soil is capped at ``bonded_cap`` (the linear bonded law with moment springs is unstable above
+    ~0.25 x P-wave).
 
-    >>> scene_step_factor({"dt_factor": 0.5, "dt_damping": False, "restitution_ss": 0.2}, ["restitution_ss"])
+    >>> scene_step_factor({"dt_factor": 0.5, "dt_damping": False}, 0.2)
     0.5
-    >>> round(scene_step_factor({"dt_factor": 1.0, "dt_damping": True, "restitution_ss": 0.4,
-    ...                          "restitution_sw": 0.2}, ["restitution_ss", "restitution_sw"]), 3)
+    >>> round(scene_step_factor({"dt_factor": 1.0, "dt_damping": True}, 0.2), 3)
     0.667
     """
     f = float(params["dt_factor"])
     if params.get("dt_damping"):
-        f *= damped_step_factor(min(float(params[n]) for n in restitution_names))
+        f *= damped_step_factor(restitution)
     return min(f, bonded_cap) if bonded else f
+
+
+def lowest_restitution(mset, names, wall_names=("steel",)):
+    """Lowest restitution [-] over the contact pairs of materials ``names`` (walls with walls
+    excluded: facets and walls do not touch each other)."""
+    import itertools
+    return min(mset.pair(a, b, "restitution")
+               for a, b in itertools.combinations_with_replacement(names, 2)
+               if not (a in wall_names and b in wall_names))
 
 
 def dmt_pull_off(gamma, r1, r2=None):

@@ -78,8 +78,8 @@ PARAMS = [
     Param("dt_damping", False, "-", doc="time-step rule: False, dt = dt_factor x the P-wave step "
           "(the rule of every study frozen before 2026-12-21); True, that x sqrt(1 + zeta^2) - "
           "zeta, the explicit integration's critical-step factor of a dashpot damped to the "
-          "scene's lowest restitution (restitution_ss, restitution_sw, and restitution_sb with "
-          "stubble; sim.materials.damped_step_factor: 0.78 at e 0.4, 0.67 at e 0.2)",
+          "lowest restitution of the scene's contact pairs (sim.materials.damped_step_factor: "
+          "0.78 at e 0.4, 0.67 at e 0.2)",
           source="numerical (central-difference stability of a damped spring)", kind="bool"),
     Param("alpha_kr", 1.0, "-", 0.01, 100.0, "rolling stiffness k_r = alpha_kr E* R^3 [N m/rad]",
           "numerical"),
@@ -118,13 +118,14 @@ def relative_cost(row, given):
     p = {q.name: q.default for q in PARAMS}
     p.update(row)
     spheres = p["cyl_radius"] ** 2 * p["fill_height"] / p["r_mean"] ** 3
-    dt = scene_step_factor(p, restitution_names(p))
+    dt = scene_step_factor(p, min(p[n] for n in restitution_names(p)))
     steps = (p["fill_height"] / p["lift_speed"]) * p["young_scale"] ** 0.5 / (dt * p["r_mean"])
     return spheres * steps
 
 
 def restitution_names(params):
-    """The restitution columns of the contact pairs a heap has (its time-step rule reads the
-    lowest): soil-soil, soil-steel, and soil-stubble when there is stubble."""
+    """The restitution columns of the contact pairs a heap has: soil-soil, soil-steel, and
+    soil-stubble when there is stubble (the cost model's reading of the time-step rule; the scene
+    takes the lowest over all its pairs, data values included: materials.lowest_restitution)."""
     return ["restitution_ss", "restitution_sw"] + (
         ["restitution_sb"] if params["stubble_fraction"] > 0 else [])

@@ -71,7 +71,15 @@ PARAMS = [
           "modulus (x3: 64 -> 94 kPa at 150 kPa); the calibration's shear stage pins it "
           "(docs/calibration.md)",
           "seed 001 §2.1; direct-shear calibration"),
-    Param("dt_factor", 0.5, "-", 0.05, 0.9, "time step / P-wave time step", "numerical"),
+    Param("dt_factor", 0.5, "-", 0.05, 1.2, "time step / P-wave time step; with dt_damping, "
+          "the step / (P-wave step x the damped-oscillator factor of the lowest restitution)",
+          "numerical"),
+    Param("dt_damping", False, "-", doc="time-step rule, as the repose scene's: False, dt = "
+          "dt_factor x the P-wave step (every study frozen before 2026-12-21); True, that x "
+          "sqrt(1 + zeta^2) - zeta of the lowest restitution of the scene's contact pairs "
+          "(sim.materials.damped_step_factor). The servo closes a fixed fraction of the force "
+          "error per step, so a longer step makes it slower per second of shear",
+          source="numerical (central-difference stability of a damped spring)", kind="bool"),
     Param("alpha_kr", 1.0, "-", 0.01, 100.0, "rolling stiffness factor (k_r = alpha_kr E* R^3)",
           "numerical"),
     Param("servo_gain", 0.05, "-", 1e-4, 1.0, "fraction of the force error corrected per step "

@@ -114,9 +114,8 @@ def run(params, run):
                  PyRunner(command="_paddydem_repose_cull()", iterPeriod=200)]
     # the linear bonded law with moment springs (alphaKr 2) is unstable above ~0.25 x P-wave;
     # dt_damping: a low restitution's stiff dashpot needs a smaller step (materials.damped_step_factor)
-    from paddydem.specs.repose import restitution_names
-    step_factor = materials.scene_step_factor(p, restitution_names(p), bonded=bool(bonded),
-                                              bonded_cap=BONDED_DT_FACTOR)
+    step_factor = materials.scene_step_factor(p, materials.lowest_restitution(mset, names),
+                                              bonded=bool(bonded), bonded_cap=BONDED_DT_FACTOR)
     O.dt = step_factor * utils.PWaveTimeStep()
     # 1. the rebuilt column must be at rest before the lift (its law differs from the packing's)
     info0 = packing.settle_in_scene(O, None, max_steps=int(2.0 / O.dt), chunk=200, unb_tol=0.05,

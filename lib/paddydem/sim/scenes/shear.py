@@ -167,8 +167,11 @@ def run(params, run):
                  NewtonIntegrator(damping=p["local_damping"], gravity=(0, 0, -9.81),
                                   dampGravity=False),
                  PyRunner(command="_paddydem_shear_servo()", iterPeriod=1)] + extra
-    # the linear bonded law with moment springs (alphaKr 2) is unstable above ~0.25 x P-wave
-    O.dt = (min(p["dt_factor"], BONDED_DT_FACTOR) if bonded else p["dt_factor"]) * utils.PWaveTimeStep()
+    # the linear bonded law with moment springs (alphaKr 2) is unstable above ~0.25 x P-wave;
+    # dt_damping: a low restitution's stiff dashpot needs a smaller step (materials.damped_step_factor)
+    step_factor = materials.scene_step_factor(p, materials.lowest_restitution(mset, names),
+                                              bonded=bool(bonded), bonded_cap=BONDED_DT_FACTOR)
+    O.dt = step_factor * utils.PWaveTimeStep()
     # 1. the rebuilt packing must be at rest before use (kinetic energy < 1e-5 m g d; unbalanced
     #    force < 0.2: with local damping a settled box kept 0.16 at zero kinetic energy). Numerical
     #    damping 0.3 for adhesive/bonded soil (its contacts ring for long without) and then for the
@@ -269,7 +272,7 @@ def run(params, run):
         "n_particles": n_part, "n_stubble": n_stubble,
         "box_to_particle": L / (2 * r * p["size_max"]),
         "presettle_steps": info0["steps"], "consolidation_steps": steps_cons,
-        "shear_steps": n_shear, "steps": steps, "dt_s": O.dt, "sim_time_s": steps * O.dt,
+        "shear_steps": n_shear, "steps": steps, "dt_s": O.dt, "dt_pwave_factor": step_factor, "sim_time_s": steps * O.dt,
         "wall_s": wall, "particle_steps_per_s": n_part * steps / wall if wall > 0 else None,
         "packing_file": pk.path.name if pk.path else "",
         "packing_solid_fraction": pk.meta.get("solid_fraction"),
