@@ -21,7 +21,7 @@ def spectral_radius(dt, zeta, omega=1.0):
 @pytest.mark.parametrize("e", [1.0, 0.8, 0.6, 0.4, 0.2, 0.05])
 def test_factor_is_the_leapfrog_stability_limit(e):
     log_e = math.log(e)
-    zeta = math.sqrt(5.0 / 6.0) * -log_e / math.sqrt(log_e ** 2 + math.pi ** 2)
+    zeta = math.sqrt(3.5 * 5.0 / 6.0) * -log_e / math.sqrt(log_e ** 2 + math.pi ** 2)
     limit = 2.0 * materials.damped_step_factor(e)          # [1/omega]
     assert spectral_radius(0.99 * limit, zeta) <= 1.0 + 1e-12
     assert spectral_radius(1.01 * limit, zeta) > 1.0

@@ -357,21 +357,25 @@ def jkr_to_dmt_gamma(surface_energy):
 def damped_step_factor(restitution):
     """Critical-step factor sqrt(1 + zeta^2) - zeta of a contact damped to ``restitution`` [-].
 
-    The explicit (central-difference) integration of a spring of angular frequency w with a
-    dashpot of damping ratio zeta is stable for dt < (2 / w) (sqrt(1 + zeta^2) - zeta): a low
-    restitution's stiffer dashpot needs a smaller step than the spring alone. zeta is YADE's
-    Hertz-Mindlin damping (Ip2_FrictMat_FrictMat_MindlinPhys after Tsuji 1992 / Antypov & Elliott
-    2011): zeta = sqrt(5/6) beta, beta = -ln e / sqrt(ln^2 e + pi^2). 1 for an elastic contact
+    The explicit (leapfrog) integration of a spring of angular frequency w with a dashpot of
+    damping ratio zeta is stable for dt < (2 / w) (sqrt(1 + zeta^2) - zeta): a low restitution's
+    stiffer dashpot needs a smaller step than the spring alone. The mode that limits is the
+    tangential one of a sphere free to roll: its effective mass is m / (1 + m R^2 / I) = m / 3.5,
+    so the same dashpot damps it sqrt(3.5) x more than the normal mode. zeta = sqrt(3.5) x
+    YADE's Hertz-Mindlin normal damping ratio sqrt(5/6) beta (Tsuji 1992 / Antypov & Elliott
+    2011), beta = -ln e / sqrt(ln^2 e + pi^2). The normal mode alone (zeta = sqrt(5/6) beta)
+    predicted a stable heap at e 0.2 and 0.667 x the P-wave step; all 6 such heaps of a
+    screening failed the rest check there (docs/calibration.md). 1 for an elastic contact
     (e = 1), falling to 0 as e -> 0. Used by the scenes' ``dt_damping`` rule.
 
     >>> round(damped_step_factor(1.0), 3), round(damped_step_factor(0.4), 3), round(damped_step_factor(0.2), 3)
-    (1.0, 0.777, 0.667)
+    (1.0, 0.63, 0.489)
     """
     e = float(restitution)
     if not 0.0 < e <= 1.0:
         raise ValueError(f"restitution {restitution!r} not in (0, 1]")
     log_e = math.log(e)
-    zeta = math.sqrt(5.0 / 6.0) * -log_e / math.sqrt(log_e ** 2 + math.pi ** 2)
+    zeta = math.sqrt(3.5 * 5.0 / 6.0) * -log_e / math.sqrt(log_e ** 2 + math.pi ** 2)
     return math.sqrt(1.0 + zeta ** 2) - zeta
 
 
@@ -386,7 +390,7 @@ def scene_step_factor(params, restitution, bonded=False, bonded_cap=0.2):
     >>> scene_step_factor({"dt_factor": 0.5, "dt_damping": False}, 0.2)
     0.5
     >>> round(scene_step_factor({"dt_factor": 1.0, "dt_damping": True}, 0.2), 3)
-    0.667
+    0.489
     """
     f = float(params["dt_factor"])
     if params.get("dt_damping"):

@@ -79,7 +79,7 @@ PARAMS = [
           "(the rule of every study frozen before 2026-12-21); True, that x sqrt(1 + zeta^2) - "
           "zeta, the explicit integration's critical-step factor of a dashpot damped to the "
           "lowest restitution of the scene's contact pairs (sim.materials.damped_step_factor: "
-          "0.78 at e 0.4, 0.67 at e 0.2)",
+          "0.63 at e 0.4, 0.49 at e 0.2)",
           source="numerical (central-difference stability of a damped spring)", kind="bool"),
     Param("alpha_kr", 1.0, "-", 0.01, 100.0, "rolling stiffness k_r = alpha_kr E* R^3 [N m/rad]",
           "numerical"),
