@@ -137,6 +137,14 @@ def relative_cost(scene, row, given=None):
     return 1.0 if fn is None else float(fn(row, set(given if given is not None else row)))
 
 
+def row_problems(scene, values):
+    """Problems that involve several parameters of one run (``values``: every parameter, defaults
+    filled in), from ``paddydem.specs.<scene>.check_row(values)``: a list of (name, reason) pairs,
+    empty when the run is fine or the scene declares no such rule."""
+    fn = getattr(_spec(scene), "check_row", None)
+    return [] if fn is None else list(fn(values))
+
+
 def defaults(scene):
     """name -> default value for every parameter of a scene."""
     return {name: p.default for name, p in scene_params(scene).items()}
@@ -167,6 +175,9 @@ def validate_values(scene, values, where="parameters"):
         raise ValueError("\n".join(problems))
     full = defaults(scene)
     full.update(values)
+    bad = row_problems(scene, full)
+    if bad:
+        raise ValueError("\n".join(f"{where}: parameter '{n}' = {full[n]!r} {why}" for n, why in bad))
     return full
 
 

@@ -129,7 +129,7 @@ def validate(path, scene, require=()):
                             f"(known: {', '.join(spec)})")
     out, seen = [], {}
     for lineno, row in rows:
-        values = {}
+        values, n_before = {}, len(problems)
         for col, raw in row.items():
             if col == DESCRIPTION:
                 if not _DESCRIPTION_RE.match(raw):
@@ -157,6 +157,9 @@ def validate(path, scene, require=()):
             values[col] = value
         full = parameters.defaults(scene)
         full.update(values)
+        if len(problems) == n_before:     # rules across columns only on a row whose cells are fine
+            problems += [f"{path}:{lineno}: column '{n}' = {full[n]!r} {why}"
+                         for n, why in parameters.row_problems(scene, full)]
         full[DESCRIPTION] = row.get(DESCRIPTION)
         out.append((lineno, full))
     if not rows:

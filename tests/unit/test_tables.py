@@ -117,3 +117,20 @@ def test_string_cells_are_quoted_tokens():
     assert tables.format_cell("b") == "'b'"
     with pytest.raises(ValueError):
         tables.format_cell("a b")
+
+
+def test_rule_across_columns_names_line_column_and_range(tmp_path):
+    # a flat time step above 0.9 only with the damped rule (specs.repose.check_row)
+    p = write(tmp_path, "description seed dt_factor dt_damping\nok 1 1.13 True\nbad 2 1.13 False\n"
+                        "flat 3 0.5 False\n")
+    with pytest.raises(tables.TableError) as info:
+        tables.validate(p, "repose")
+    assert len(info.value.problems) == 1
+    msg = info.value.problems[0]
+    assert f"{p}:3: column 'dt_factor' = 1.13 is above 0.9 without dt_damping" in msg
+    assert "allowed [0.05, 0.9]" in msg
+    assert len(tables.validate(write(tmp_path, "description seed dt_factor dt_damping\n"
+                                               "ok 1 1.13 True\n", "g.table"), "repose")) == 1
+    from paddydem import parameters
+    with pytest.raises(ValueError, match="parameter 'dt_factor' = 1.0 is above 0.9"):
+        parameters.validate_values("shear", {"dt_factor": 1.0})

@@ -129,3 +129,21 @@ def restitution_names(params):
     takes the lowest over all its pairs, data values included: materials.lowest_restitution)."""
     return ["restitution_ss", "restitution_sw"] + (
         ["restitution_sb"] if params["stubble_fraction"] > 0 else [])
+
+#: the largest flat step (no dt_damping) allowed: a flat 0.8 failed heaps at restitution 0.2
+PLAIN_DT_FACTOR_MAX = 0.9
+
+
+def check_row(p):
+    """Rules across parameters (:func:`paddydem.parameters.row_problems`): a ``dt_factor`` above
+    0.9 only with ``dt_damping`` (which scales it down by the damping factor, <= 1).
+
+    >>> check_row({"dt_factor": 1.13, "dt_damping": False})
+    [('dt_factor', 'is above 0.9 without dt_damping (allowed [0.05, 0.9]; up to 1.2 with dt_damping True)')]
+    >>> check_row({"dt_factor": 1.13, "dt_damping": True})
+    []
+    """
+    if not p["dt_damping"] and p["dt_factor"] > PLAIN_DT_FACTOR_MAX:
+        return [("dt_factor", f"is above {PLAIN_DT_FACTOR_MAX} without dt_damping (allowed "
+                              f"[0.05, {PLAIN_DT_FACTOR_MAX}]; up to 1.2 with dt_damping True)")]
+    return []

@@ -88,3 +88,9 @@ PARAMS = [
     Param("record_every", 50, "-", 1, 10000, "steps between rows of shear.csv", "numerical",
           kind="int"),
 ]
+
+
+def check_row(p):
+    """Rules across parameters: as the repose scene's (a flat ``dt_factor`` <= 0.9)."""
+    from paddydem.specs.repose import check_row as repose_rule
+    return repose_rule(p)
