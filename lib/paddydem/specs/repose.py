@@ -16,6 +16,20 @@ from paddydem.parameters import Param
 # generated beside it.
 PACKING_PARAMS = ("seed", "r_mean", "size_min", "size_max", "cyl_radius", "fill_height", "young_scale")
 
+#: the time-step parameters of the Hertz-Mindlin calibration scenes (repose and shear)
+TIME_STEP_PARAMS = [
+    Param("dt_factor", 0.5, "-", 0.05, 1.2, "time step / P-wave time step; with dt_damping, "
+          "the step / (P-wave step x the damped-oscillator factor of the lowest restitution). "
+          "Above 0.9 only with dt_damping (check_row): a flat 0.8 left heaps at restitution 0.2 "
+          "unsettled (docs/calibration.md)", "numerical"),
+    Param("dt_damping", False, "-", doc="time-step rule: False, dt = dt_factor x the P-wave step "
+          "(the rule of every study frozen before 2026-12-21); True, that x sqrt(1 + zeta^2) - "
+          "zeta, the explicit integration's critical-step factor of a dashpot damped to the "
+          "lowest restitution of the scene's contact pairs (sim.materials.damped_step_factor: "
+          "0.63 at e 0.4, 0.49 at e 0.2)",
+          source="numerical (central-difference stability of a damped spring)", kind="bool"),
+]
+
 PARAMS = [
     # geometry and particles
     Param("r_mean", 0.010, "m", 0.001, 0.05, "nominal soil particle radius (seed 001 §2.1: 20 mm "
@@ -71,16 +85,7 @@ PARAMS = [
           "(docs/calibration.md). Above 1: the soil modulus that the direct-shear test pins "
           "(calibration standard profile, 'shear_knobs'); the heap then uses the same soil",
           "seed 001 §2.1; direct-shear calibration (docs/calibration.md)"),
-    Param("dt_factor", 0.5, "-", 0.05, 1.2, "time step / P-wave time step; with dt_damping, "
-          "the step / (P-wave step x the damped-oscillator factor of the lowest restitution). "
-          "Without dt_damping keep it <= 0.5 where a restitution is 0.2: at 0.8 such heaps did "
-          "not come to rest (docs/calibration.md)", "numerical"),
-    Param("dt_damping", False, "-", doc="time-step rule: False, dt = dt_factor x the P-wave step "
-          "(the rule of every study frozen before 2026-12-21); True, that x sqrt(1 + zeta^2) - "
-          "zeta, the explicit integration's critical-step factor of a dashpot damped to the "
-          "lowest restitution of the scene's contact pairs (sim.materials.damped_step_factor: "
-          "0.63 at e 0.4, 0.49 at e 0.2)",
-          source="numerical (central-difference stability of a damped spring)", kind="bool"),
+    *TIME_STEP_PARAMS,
     Param("alpha_kr", 1.0, "-", 0.01, 100.0, "rolling stiffness k_r = alpha_kr E* R^3 [N m/rad]",
           "numerical"),
     Param("settle_max_s", 3.0, "s", 0.1, 60.0, "max simulated time for the heap to come to rest "

@@ -17,6 +17,7 @@ and density. How that maps back to the 20 mm particles (see docs/calibration.md)
   which gives the cohesion the 20 mm particles would have.
 """
 from paddydem.parameters import Param
+from paddydem.specs.repose import TIME_STEP_PARAMS, check_row  # noqa: F401 (the rule across columns)
 
 # The parameters that choose a run's cached packing (the box and the scaled soil modulus the
 # packing settles with; packing.get). The batch starts one run of each packing first
@@ -71,26 +72,13 @@ PARAMS = [
           "modulus (x3: 64 -> 94 kPa at 150 kPa); the calibration's shear stage pins it "
           "(docs/calibration.md)",
           "seed 001 §2.1; direct-shear calibration"),
-    Param("dt_factor", 0.5, "-", 0.05, 1.2, "time step / P-wave time step; with dt_damping, "
-          "the step / (P-wave step x the damped-oscillator factor of the lowest restitution)",
-          "numerical"),
-    Param("dt_damping", False, "-", doc="time-step rule, as the repose scene's: False, dt = "
-          "dt_factor x the P-wave step (every study frozen before 2026-12-21); True, that x "
-          "sqrt(1 + zeta^2) - zeta of the lowest restitution of the scene's contact pairs "
-          "(sim.materials.damped_step_factor). The servo closes a fixed fraction of the force "
-          "error per step, so a longer step makes it slower per second of shear",
-          source="numerical (central-difference stability of a damped spring)", kind="bool"),
+    *TIME_STEP_PARAMS,
     Param("alpha_kr", 1.0, "-", 0.01, 100.0, "rolling stiffness factor (k_r = alpha_kr E* R^3)",
           "numerical"),
     Param("servo_gain", 0.05, "-", 1e-4, 1.0, "fraction of the force error corrected per step "
+          "(so a longer time step, e.g. dt_damping's, makes the servo slower per second of shear) "
           "(platen step = gain x (F_target - F) / sum of platen contact stiffnesses)",
           "numerical"),
     Param("record_every", 50, "-", 1, 10000, "steps between rows of shear.csv", "numerical",
           kind="int"),
 ]
-
-
-def check_row(p):
-    """Rules across parameters: as the repose scene's (a flat ``dt_factor`` <= 0.9)."""
-    from paddydem.specs.repose import check_row as repose_rule
-    return repose_rule(p)
