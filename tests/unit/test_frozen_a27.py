@@ -1,6 +1,8 @@
 """The frozen 27 deg study (data/calibration/standard_2026-12-20e_a27): its records give the
 errors its summary and README state, and its joint rounds on fresh packings read higher than
-its verification panel (packings 1-4) at nearby knobs."""
+its verification panel (packings 1-4) at nearby knobs. (Not a low panel: a heap's angle on one
+packing is re-drawn by any change of the run, data/calibration/dt_damping_standard_2026-12-21;
+the gap is the stopping rule's winner's curse.)"""
 import json
 
 import numpy as np
