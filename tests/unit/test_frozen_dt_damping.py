@@ -84,7 +84,9 @@ def test_longer_shear_steps_leave_the_strength_within_a_fraction_of_the_toleranc
     assert abs(rel.mean()) < 1.0 and rel.abs().max() < 1.5          # % (tolerance 3 %)
     sh = profile()["shear"]
     checked = new["r.dt_pwave_factor"].min()
-    lowest = 0.3                                # the shear's lowest pair restitution (README)
+    # the shear's lowest pair restitution: no table value of these runs is below the data's
+    lowest = materials.lowest_restitution(materials.load(), ["soil_plough", "steel", "stubble"])
+    assert lowest == 0.3 and min(new["p.restitution_ss"].min(), new["p.restitution_sb"].min()) > lowest
     assert sh["dt_damping"] is True
     assert sh["dt_factor"] * materials.damped_step_factor(lowest) <= checked
     assert np.all(new["r.steps"] < m["r.steps_ref"])

@@ -135,6 +135,7 @@ def restitution_names(params):
     return ["restitution_ss", "restitution_sw"] + (
         ["restitution_sb"] if params["stubble_fraction"] > 0 else [])
 
+
 #: the largest flat step (no dt_damping) allowed: a flat 0.8 failed heaps at restitution 0.2
 PLAIN_DT_FACTOR_MAX = 0.9
 
@@ -149,6 +150,8 @@ def check_row(p):
     []
     """
     if not p["dt_damping"] and p["dt_factor"] > PLAIN_DT_FACTOR_MAX:
+        declared = TIME_STEP_PARAMS[0]          # dt_factor's own range
         return [("dt_factor", f"is above {PLAIN_DT_FACTOR_MAX} without dt_damping (allowed "
-                              f"[0.05, {PLAIN_DT_FACTOR_MAX}]; up to 1.2 with dt_damping True)")]
+                              f"[{declared.lo}, {PLAIN_DT_FACTOR_MAX}]; up to {declared.hi} with "
+                              "dt_damping True)")]
     return []
