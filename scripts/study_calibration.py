@@ -199,6 +199,53 @@ def pareto_png(eff, df_res, alpha, png):
 
 
 # ------------------------------------------------------------------ stage 2: steepest ascent
+def run_sa_path(study, rows, centre, centre_run, prof, target, jobs):
+    """Run the steepest path ``rows`` (step 0 first) and return (rows run, angles [deg], why it
+    stopped). ``centre`` [deg]: the response the path's direction was taken from (the centre
+    run's seed mean, or the PB mean).
+
+    Profile ``sa_sequential`` (standard since 2026-12-21 b): step 0 is taken from the centre run
+    when that ran the same parameters on the PB seed (the same run, deterministic at one
+    thread), and the steps after it run in batches of ``cores`` until
+    ``calibration.steepest_path_stop`` says the path crossed the target or turned away. Before
+    (and without the profile key), every step ran in one batch: in the frozen studies 6 of the
+    8 heaps of a descending path lay beyond a crossing at step 1 (2.8 of the 35 min of the
+    first loop of ``standard_2026-12-21_a28_dt_damping``)."""
+    if not prof.get("sa_sequential"):
+        df = run_rows("repose", study, "sa", rows, jobs)
+        ok = set(df["description"])
+        return [r for r in rows if r["description"] in ok], df["r.angle_deg"].to_numpy(), "all steps"
+    done, angles, steps = [], [], []    # rows run in path order, their angles, their steps
+    if centre_run and {k: v for k, v in rows[0].items() if k != "description"} == \
+            centre_run.get("params"):
+        # step 0 is the centre run on the PB seed: its record, under its own name
+        done.append(dict(rows[0], description=centre_run["description"]))
+        angles.append(float(centre_run["angle"]))
+        steps.append(0)
+        todo = list(enumerate(rows))[1:]
+    else:
+        todo = list(enumerate(rows))
+    width = max(1, int(prof.get("cores", 2)))
+    ran = []
+    stop = "all steps"
+    while todo:
+        batch, todo = todo[:width], todo[width:]
+        ran += [r for _, r in batch]
+        df = run_rows("repose", study, "sa", ran, jobs)
+        got = dict(zip(df["description"], df["r.angle_deg"]))
+        for i, r in batch:
+            if r["description"] in got:
+                done.append(r)
+                angles.append(float(got[r["description"]]))
+                steps.append(i)
+        ends, why = calibration.steepest_path_stop(
+            centre, target, [a for i, a in zip(steps, angles) if i > 0])
+        if ends:
+            stop = why
+            break
+    return done, np.array(angles), stop
+
+
 def stage_sa(study, facs, keep, pb, base, prof, target, jobs, centre_seeds=None):
     """Steepest ascent (or descent) toward the target from the kept factors' centres. The
     direction: the PB runs' mean against the target, or with ``centre_seeds`` the mean of the
@@ -211,9 +258,14 @@ def stage_sa(study, facs, keep, pb, base, prof, target, jobs, centre_seeds=None)
     centre_run = None
     if centre_seeds:
         row0 = dict(base, **clip_params({f.name: f.centre for f in kf}))
-        stat, angles, _ = verify(study, "sa_centre", row0, centre_seeds, jobs)
+        stat, angles, df0 = verify(study, "sa_centre", row0, centre_seeds, jobs)
         centre = stat["mean"]
         centre_run = {"seeds": list(centre_seeds), "angles": angles, "mean": centre}
+        on_pb = df0[df0["description"] == f"sa_centre_{_tag(row0)}_s{prof['pb_seed']}"]
+        if len(on_pb):      # the path's step 0 (run_sa_path reuses it)
+            centre_run.update(params=dict(row0, seed=prof["pb_seed"]),
+                              description=str(on_pb["description"].iloc[0]),
+                              angle=float(on_pb["r.angle_deg"].iloc[0]))
         log(f"steepest: the centre at the pinned values stands at {centre:.2f} deg "
             f"({len(angles)} seeds)")
     maximise = centre < target
@@ -225,13 +277,10 @@ def stage_sa(study, facs, keep, pb, base, prof, target, jobs, centre_seeds=None)
     for i, r in path.iterrows():
         vals = {f.name: r[f.name] for f in kf}
         rows.append(dict(base, **clip_params(vals), seed=prof["pb_seed"], description=f"sa{i:02d}"))
-    tag = _tag(rows)
-    for r in rows:
+    tag = _tag(rows)              # over the whole planned path: the run names do not depend on
+    for r in rows:                # where it stops
         r["description"] = f"{r['description']}_{tag}"
-    df = run_rows("repose", study, "sa", rows, jobs)
-    ok = set(df["description"])
-    rows = [r for r in rows if r["description"] in ok]
-    y = df["r.angle_deg"].to_numpy()
+    rows, y, stop = run_sa_path(study, rows, centre, centre_run, prof, target, jobs)
     best = int(np.argmin(np.abs(y - target)))
     centre_vals = {f.name: float(rows[best][f.name]) for f in kf}
     half = {f.name: abs(path[f.name].iloc[1] - path[f.name].iloc[0]) if len(path) > 1 else f.half_range
@@ -240,6 +289,7 @@ def stage_sa(study, facs, keep, pb, base, prof, target, jobs, centre_seeds=None)
         if half[f.name] == 0:
             half[f.name] = 0.5 * abs(f.half_range)
     return {"path": [dict(r, angle_deg=float(a)) for r, a in zip(rows, y)], "best_step": best,
+            "stopped": stop,
             "best_description": rows[best]["description"],
             "centre": centre_vals, "half_range": half, "maximise": maximise, "key": key,
             "direction_from": centre_run or {"pb_mean": centre}}

@@ -8,7 +8,8 @@ import math
 from paddydem import heap, paths
 
 __all__ = ["mohr_coulomb", "seed_summary", "load_targets", "percent_error", "next_root_step",
-           "log_interpolate_root", "pooled_line", "next_pooled_step", "refine_order"]
+           "log_interpolate_root", "pooled_line", "next_pooled_step", "refine_order",
+           "steepest_path_stop"]
 
 
 def mohr_coulomb(sigmas, taus):
@@ -403,3 +404,40 @@ def refine_order(bbd_factors, bbd_coefs, bbd_p, pb_effects, pb_factors, alpha=0.
     half = {f.symbol: f.half_range for f in design}
     return ([(f.name, coded[f.symbol] / half[f.symbol], abs(f.half_range))
              for f in sorted(bbd_factors, key=lambda f: -abs(coded[f.symbol]))], source)
+
+
+def steepest_path_stop(centre, target, angles):
+    """Whether a steepest-ascent (or descent) path toward ``target`` can stop, and why.
+
+    ``centre``: the response at step 0 [deg]; ``angles``: the responses of the steps 1, 2, ...
+    run so far, in path order [deg]. The path stops as soon as (Montgomery §11.2: "until no
+    further increase in the response is observed"):
+
+    * ``"crossed"``: a step lies on the other side of the target from the centre (or on it);
+      the point nearest the target is then one of the two about the crossing, and the steps
+      beyond it only move away;
+    * ``"turned"``: the last two steps are both farther from the target than the nearest point
+      before them (one step farther may be a heap's scatter, 1.5-2.4 deg; two in a row is the
+      path leaving the target behind).
+
+    Returns ``(stop, reason)``, reason ``""`` while the path goes on. The study runs the path in
+    batches of as many steps as the profile has cores and asks this after each batch, so the
+    steps run do not depend on ``-j``. On the 11 distinct paths of the frozen standard studies
+    it keeps the same centre in 10 (tests/unit/test_steepest_stop.py).
+
+    >>> steepest_path_stop(28.82, 28.0, [22.79, 22.82])       # descending, past the target
+    (True, 'crossed')
+    >>> steepest_path_stop(26.99, 30.0, [27.93, 29.43])       # still below: go on
+    (False, '')
+    >>> steepest_path_stop(26.0, 30.0, [28.0, 25.5, 24.0])    # rose, then fell twice
+    (True, 'turned')
+    """
+    side = math.copysign(1.0, centre - target)
+    dist = [abs(centre - target)]
+    for a in angles:
+        if (a - target) * side <= 0:
+            return True, "crossed"
+        dist.append(abs(a - target))
+    if len(dist) >= 3 and min(dist[-2:]) > min(dist[:-2]):
+        return True, "turned"
+    return False, ""

@@ -683,3 +683,32 @@ def test_the_frozen_30_deg_study_verified_its_blocked_models_solution(load_scrip
     e = percent_error(tau.to_numpy(), np.array(list(s["target_shear_Pa"].values()), float))
     assert e == pytest.approx([3.35, 2.10, -1.56], abs=0.005)
     assert s["reached"] is False and np.abs(e).max() > 3.0
+
+
+def test_the_steepest_path_runs_in_batches_until_it_crosses_the_target(study, monkeypatch):
+    # profile "sa_sequential": step 0 is the centre run on the PB seed (not run again), the
+    # later steps run two at a time (the profile's cores) until the path passes the target
+    mod, calls, out = study
+    assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "flow"]) == 0
+    s = json.loads((out / "flow" / "summary.json").read_text())
+    sa = s["steepest"]
+    sa_calls = [c for c in calls if c[1] == "sa"]
+    # cumulative tables: each call adds at most 2 rows; none holds step 0
+    sizes = [c[2] for c in sa_calls]
+    assert all(b - a <= 2 for a, b in zip([0] + sizes, sizes)), sizes
+    assert sa["path"][0]["description"].startswith("sa_centre_")
+    assert sa["path"][0]["angle_deg"] == sa["direction_from"]["angles"][0]
+    assert len(sa["path"]) == 1 + sizes[-1]
+    ys = [r["angle_deg"] for r in sa["path"]]
+    side = 1 if sa["direction_from"]["mean"] > 27 else -1
+    if sa["stopped"] == "crossed":
+        assert (ys[-1] - 27) * side <= 0 or (ys[-2] - 27) * side <= 0
+        assert all((y - 27) * side > 0 for y in ys[1:-2])
+    # without the profile key every step runs in one batch, step 0 on the PB seed included
+    with_profile(mod, monkeypatch, out, sa_sequential=False)
+    calls.clear()
+    assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "plain"]) == 0
+    s2 = json.loads((out / "plain" / "summary.json").read_text())
+    assert [c[2] for c in calls if c[1] == "sa"] == [len(s2["steepest"]["path"])]
+    assert s2["steepest"]["path"][0]["description"].startswith("sa00_")
+    assert s2["steepest"]["stopped"] == "all steps"
