@@ -730,7 +730,16 @@ def refine_shear(study, stage, shear_base, sm, prof, jobs, x, offs=(), history=N
     """Shear rounds (sub-studies ``<study>_<stage><k>``) at the knobs ``x`` of the model ``sm``
     (``shear_model``), each one correcting the model by how far the rounds so far missed it
     (profile ``shear_rule``), until every stress is within the tolerance or
-    ``shear_refine_rounds`` more rounds ran. ``offs``: misses [Pa per stress] measured before at
+    ``shear_refine_rounds`` more rounds ran.
+
+    Profile ``shear_round_seeds`` (standard since 2026-12-21 b): a round is the mean over those
+    packings, the check's (``shear_check_seeds``), and its miss corrects the corners' model (run
+    on the shear's seed) for how far their mean lies from that seed too. Before, the rounds ran
+    on seed 1 alone. A packing's strength is set by the packing (r 0.9999 between two runs of
+    one), and seed 1's is the panel's strongest: in the 28 and 26 deg studies on the damped step
+    the check read seed 1 within 0.4 % of the shear stage's last round and seeds 2-4 3-24 %
+    below it, so the check missed by -7.1 / -3.8 / -4.7 % at the shear's own values, whatever
+    the angle did (``data/calibration/standard_2026-12-21_a28_dt_damping/``). ``offs``: misses [Pa per stress] measured before at
     this ``shear_base`` (the coupling rounds start from the check's). Returns the best round
     (its knobs, tau_Pa, err_pct, round, stage, tag); appends each round to ``history``."""
     # profile "shear_rule": both keep the corners' model and shift it by how far the rounds
@@ -748,7 +757,10 @@ def refine_shear(study, stage, shear_base, sm, prof, jobs, x, offs=(), history=N
     for rnd in range(prof["shear_refine_rounds"] + 1):
         knobs = sm.knobs_at(x)
         vtag = f"v{rnd}_{_tag(dict(shear_base, **knobs))}"
-        taus = shear_point(study, f"{stage}{rnd}", shear_base, knobs, sm.sigmas, vtag, prof, jobs)
+        # profile "shear_round_seeds": each round on the packings the check reads (their mean);
+        # without it, on the shear's one seed
+        taus = shear_point(study, f"{stage}{rnd}", shear_base, knobs, sm.sigmas, vtag, prof, jobs,
+                           seeds=prof.get("shear_round_seeds"))
         err = 100 * (taus - sm.tvec) / sm.tvec
         history.append({"knobs": knobs, "tau_Pa": taus.tolist(), "err_pct": err.tolist()})
         log(f"{stage} round {rnd}: {knobs} tau {np.round(taus / 1e3, 2)} kPa, err {np.round(err, 2)} %")

@@ -410,10 +410,12 @@ def test_frozen_shear_corners_barely_reach_the_tolerance(load_script, frozen, re
     assert r["errors_pct"][1] > 0 and r["errors_pct"][2] < 0
 
 
-def test_shear_rounds_fill_the_idle_core_with_a_second_seed_at_50_kpa(study, load_script):
+def test_shear_rounds_fill_the_idle_core_with_a_second_seed_at_50_kpa(study, load_script, monkeypatch):
     # -j 2: a round's 3 runs leave a core idle in their second batch; profile "shear_fill_idle"
-    # runs seed 2 at 50 kPa there, and the 50 kPa strength is the mean of both seeds
+    # runs seed 2 at 50 kPa there, and the 50 kPa strength is the mean of both seeds (rounds on
+    # one seed: the profile without shear_round_seeds, as the studies frozen before 2026-12-21 b)
     mod, calls, out = study
+    with_profile(mod, monkeypatch, out, shear_round_seeds=None)
     assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "j2", "-j", "2"]) == 0
     sizes = {c[1]: c[2] for c in calls}
     assert sizes["shear_v0"] == 4 and sizes["shear_f"] == 12
@@ -712,3 +714,30 @@ def test_the_steepest_path_runs_in_batches_until_it_crosses_the_target(study, mo
     assert [c[2] for c in calls if c[1] == "sa"] == [len(s2["steepest"]["path"])]
     assert s2["steepest"]["path"][0]["description"].startswith("sa00_")
     assert s2["steepest"]["stopped"] == "all steps"
+
+
+@pytest.mark.parametrize("round_seeds, check_within", [([1, 2, 3, 4], True), (None, False)])
+def test_shear_rounds_on_the_check_panel_leave_the_check_where_they_ended(
+        study, monkeypatch, round_seeds, check_within):
+    # each packing scales the made-up strength by one factor (seed 1 -5.8 %, the panel's mean
+    # +0.1 %): rounds on seed 1 calibrate seed 1's packing, and the check over seeds 1-4 then
+    # misses by ~6 %, as the studies of 2026-12-21 did; rounds on the check's panel (profile
+    # shear_round_seeds) read what the check reads
+    import sys
+    mod, calls, out = study
+    monkeypatch.setattr(sys.modules[__name__], "PACKING", 0.06)
+    with_profile(mod, monkeypatch, out, shear_round_seeds=round_seeds, coupling_rounds=0,
+                 coupling_rule="sequential")
+    assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "panel"]) == 0
+    s = json.loads((out / "panel" / "summary.json").read_text())
+    v0 = [c for c in calls if c[1] == "shear_v0"][0]
+    assert v0[4] == (round_seeds or [1, 2])          # [1, 2]: seed 1 and the idle core's
+    best, chk = s["shear"]["best"], s["shear_check"]
+    assert max(abs(e) for e in best["err_pct"]) <= 3.0
+    assert (max(abs(e) for e in chk["err_pct"]) <= 3.0) == check_within, (best, chk)
+    if round_seeds:
+        # the check's knobs are the last round's, on the same packings: the same strengths but
+        # for the made-up strength's surface-energy term (1 kPa per J/m2); the shear stage's
+        # sample has the PB centre, 3 J/m2 (data/calibration/ranges.csv 0-6)
+        d_se = chk["params"]["surface_energy"] - 3.0
+        assert np.allclose(chk["tau_Pa"], best["tau_Pa"], atol=1e3 * abs(d_se) + 1.0)

@@ -18,8 +18,9 @@ PACKING_PARAMS = ("seed", "r_mean", "size_min", "size_max", "cyl_radius", "fill_
 
 #: the time-step parameters of the Hertz-Mindlin calibration scenes (repose and shear)
 TIME_STEP_PARAMS = [
-    Param("dt_factor", 0.5, "-", 0.05, 1.2, "time step / P-wave time step; with dt_damping, "
-          "the step / (P-wave step x the damped-oscillator factor of the lowest restitution). "
+    Param("dt_factor", 0.5, "-", 0.05, 1.3, "time step / P-wave time step; with dt_damping, "
+          "the step / (P-wave step x the damped-oscillator factor of the lowest restitution; "
+          "1.34 failed heaps at restitution 0.2). "
           "Above 0.9 only with dt_damping (check_row): a flat 0.8 left heaps at restitution 0.2 "
           "unsettled (docs/calibration.md)", "numerical"),
     Param("dt_damping", False, "-", doc="time-step rule: False, dt = dt_factor x the P-wave step "
@@ -145,7 +146,7 @@ def check_row(p):
     0.9 only with ``dt_damping`` (which scales it down by the damping factor, <= 1).
 
     >>> check_row({"dt_factor": 1.13, "dt_damping": False})
-    [('dt_factor', 'is above 0.9 without dt_damping (allowed [0.05, 0.9]; up to 1.2 with dt_damping True)')]
+    [('dt_factor', 'is above 0.9 without dt_damping (allowed [0.05, 0.9]; up to 1.3 with dt_damping True)')]
     >>> check_row({"dt_factor": 1.13, "dt_damping": True})
     []
     """
