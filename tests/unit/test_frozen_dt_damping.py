@@ -31,7 +31,8 @@ def normal_mode_factor(e):
 def observed():
     """(lowest restitution, step / P-wave step, ok) of every PB heap run with dt_damping."""
     out = []
-    for sub, factor in (("dt_pb", normal_mode_factor), ("dt_pb2", materials.damped_step_factor)):
+    for sub, factor in (("dt_pb", normal_mode_factor), ("dt_pb2", materials.damped_step_factor),
+                        ("dt_pb3", materials.damped_step_factor)):
         for r in records(sub):
             p = r["params"]
             e = min(p["restitution_ss"], p["restitution_sw"])
@@ -49,7 +50,10 @@ def profile():
 def test_the_heap_rule_stays_inside_what_was_seen_stable():
     obs = observed()
     failed = [(e, s) for e, s, ok in obs if not ok]
-    assert len(failed) == 6 and {e for e, _ in failed} == {0.2}       # the six e 0.2 heaps
+    # the six e 0.2 heaps under the normal-mode rule (0.667 x P-wave), and 4 of the same six
+    # at dt_factor 1.27 under the rolling-mode rule (0.621; dt_pb3): every failure at e 0.2
+    assert len(failed) == 10 and {e for e, _ in failed} == {0.2}
+    assert min(s for _, s in failed) == pytest.approx(1.27 * materials.damped_step_factor(0.2))
     rep = profile()["repose"]
     assert rep["dt_damping"] is True
     for e in sorted({e for e, _, _ in obs}):
@@ -58,7 +62,20 @@ def test_the_heap_rule_stays_inside_what_was_seen_stable():
         assert stable and rule <= max(stable) * (1 + 1e-9), (e, rule, stable)
         assert all(rule < s for e2, s in failed if e2 == e)
     # the normal-mode rule would have run the e 0.2 heaps where they failed
-    assert all(s == pytest.approx(normal_mode_factor(0.2)) for _, s in failed)
+    assert sum(s == pytest.approx(normal_mode_factor(0.2)) for _, s in failed) == 6
+
+
+def test_a_longer_step_fails_at_low_restitution_first():
+    # dt_pb3: the 12 PB heaps at dt_factor 1.27 (1.12 x the profile's): the e 0.3 and 0.6 heaps
+    # ran (0.712 and 0.969 x P-wave), 4 of the 6 at e 0.2 did not come to rest before the lift
+    # (0.621): the rule's damping factor falls too slowly toward low restitution to carry one
+    # dt_factor much past the profile's, so the profile stays at 1.13
+    runs = [(min(r["params"]["restitution_ss"], r["params"]["restitution_sw"]), r["status"])
+            for r in records("dt_pb3")]
+    assert len(runs) == 12
+    assert all(st == "ok" for e, st in runs if e > 0.2)
+    assert sum(st != "ok" for e, st in runs if e == 0.2) == 4
+    assert profile()["repose"]["dt_factor"] < 1.27
 
 
 def test_longer_heap_steps_leave_the_angle_within_its_noise():
