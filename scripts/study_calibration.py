@@ -285,8 +285,9 @@ def stage_sa(study, facs, keep, pb, base, prof, target, jobs, centre_seeds=None)
     centre_vals = {f.name: float(rows[best][f.name]) for f in kf}
     half = {f.name: abs(path[f.name].iloc[1] - path[f.name].iloc[0]) if len(path) > 1 else f.half_range
             for f in kf}
-    for f in kf:        # a factor that did not move keeps half of its PB half range
-        if half[f.name] == 0:
+    for f in kf:        # a factor that did not move keeps half of its PB half range (a step
+        # of ~1e-17 from a zero effect would give the BBD a zero range after rounding)
+        if half[f.name] <= 1e-6 * abs(f.half_range):
             half[f.name] = 0.5 * abs(f.half_range)
     return {"path": [dict(r, angle_deg=float(a)) for r, a in zip(rows, y)], "best_step": best,
             "stopped": stop,
@@ -1256,10 +1257,17 @@ def main(argv=None):
         summary["shear"] = {"best": sbest, "history": hist, "model_reach": reach, "order": "first",
                             "reached": max(abs(e) for e in sbest["err_pct"]) <= prof["shear_tolerance_pct"]}
         pinned = {k: v for k, v in sbest["knobs"].items() if k in prof["angle_shares"]}
+        # profile "shear_held": loose-soil values the strength feels, held where the shear stage
+        # ran them (the PB centres), so that the angle's knobs leave the strength where the
+        # rounds put it. At 28 deg (2026-12-21 b) the steepest path moved soil-soil rolling
+        # friction 0.20 -> 0.28, which adds ~+77 kPa per unit at 50 kPa (+10 % there)
+        held = {k: shear_base[k] for k in prof.get("shear_held", []) if k in shear_base}
+        pinned.update(clip_params(held))
         # the angle's DOE runs over the factors the shear left free
         keep = [e["symbol"] for e in pb["effects"]
                 if e["name"] not in pinned][:prof["n_bbd_factors"]]
         summary["kept_for_bbd"] = keep
+        summary["shear"]["held"] = held
         summary["kept_why"] += f"; not pinned by the shear ({', '.join(pinned)})"
         save_summary()
     # non-kept factors: their centre values (the shear's where it pinned them)

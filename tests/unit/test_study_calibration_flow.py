@@ -38,12 +38,16 @@ ROLLING_GAIN = 0.0
 PACKING = 0.0
 
 
+#: [Pa per J/m2] surface energy's term in the made-up strength: the scenes measured +0.10 +-
+#: 0.09 kPa per J/m2 at 50 kPa (data/calibration/shear_surface_energy_standard_2026-12-17d)
+SE_GAIN = 100.0
+
+
 def tau_of(p):
     # [Pa] Mohr-Coulomb line: the soil modulus (by its log) sets most of the slope, friction
-    # the intercept and some slope; surface energy adds a little (made up: at the pins-first shear
-    # point the scenes measured no effect, docs/calibration.md)
+    # the intercept and some slope; surface energy adds a little (SE_GAIN)
     tan_phi = 0.1 + 0.2 * math.log(p.get("young_scale", 1.0)) + 0.1 * p["friction_ss"]
-    cohesion = 5e3 + 25e3 * p["friction_ss"] + 1e3 * p.get("surface_energy", 0.0)
+    cohesion = 5e3 + 25e3 * p["friction_ss"] + SE_GAIN * p.get("surface_energy", 0.0)
     return ((cohesion + p["normal_stress"] * tan_phi + ROLLING_GAIN * (p.get("rolling_ss", 0.2) - 0.2))
             * (1.0 + PACKING * math.sin(5.0 * p["seed"])))
 
@@ -97,7 +101,9 @@ def test_angle_and_shear_targets_reached_jointly(study):
     # the shear pins the soil modulus and soil-soil friction before the angle is verified; the
     # angle is refined on what is left, at the pinned values
     ver = s["verification"]
-    assert set(ver["pinned_by_shear"]) <= {"young_scale", "friction_ss"}
+    # (and, profile "shear_held", soil-soil rolling friction at the value the shear ran)
+    assert set(ver["pinned_by_shear"]) == {"young_scale", "friction_ss", "rolling_ss"}
+    assert ver["pinned_by_shear"]["rolling_ss"] == s["shear"]["held"]["rolling_ss"]
     # the made-up angle is smooth, so its BBD is significant and orders the refinement's knobs
     assert s["bbd"]["p_model"] < 0.05 and s["bbd"]["refine_order_from"] == "bbd"
     assert ver["pinned_by_shear"]
@@ -144,7 +150,8 @@ def test_coupling_rounds_bring_the_shear_back(study, monkeypatch):
     import sys
     monkeypatch.setattr(sys.modules[__name__], "ROLLING_GAIN", 1e5)
     mod, calls, out = study
-    with_profile(mod, monkeypatch, out, coupling_rule="sequential")
+    # (shear_held empty: the angle's DOE moves rolling friction, as before 2026-12-21 b)
+    with_profile(mod, monkeypatch, out, coupling_rule="sequential", shear_held=[])
     assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "cpl"]) == 0
     s = json.loads((out / "cpl" / "summary.json").read_text())
     first = s["shear_check"]
@@ -192,6 +199,9 @@ def test_joint_rule_solves_both_tests_in_one_model(study, monkeypatch):
     monkeypatch.setattr(sys.modules[__name__], "PACKING", 0.06)
     monkeypatch.setattr(sys.modules[__name__], "JAG", 0.0)
     mod, calls, out = study
+    # the angle's DOE moves rolling friction (shear_held empty), and the shear's rounds run on
+    # seed 1 (shear_round_seeds absent), as before 2026-12-21 b: the first check misses
+    with_profile(mod, monkeypatch, out, shear_held=[], shear_round_seeds=None)
     assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "jnt"]) == 0
     s = json.loads((out / "jnt" / "summary.json").read_text())
     prof = json.loads((mod.CAL / "profiles.json").read_text())["standard"]
@@ -647,7 +657,8 @@ def test_the_box_behnken_solution_is_where_its_model_says(study):
     mod, calls, out = study
     assert mod.main(["--profile", "standard", "--target-angle", "27", "--study", "order"]) == 0
     s = json.loads((out / "order" / "summary.json").read_text())
-    assert [f["symbol"] for f in s["bbd"]["factors"]][:2] == ["D", "C"]
+    # (rolling_ss, C, is held for the shear: the BBD's factors are D, G and the next, F)
+    assert [f["symbol"] for f in s["bbd"]["factors"]][:2] == ["D", "G"]
     v0 = s["verification"]["rounds"][0]
     # (the parameters are rounded to 6 significant digits for the tables)
     assert v0["mean"] == pytest.approx(s["solutions"][0]["predicted_deg"], abs=1e-3)
@@ -737,7 +748,7 @@ def test_shear_rounds_on_the_check_panel_leave_the_check_where_they_ended(
     assert (max(abs(e) for e in chk["err_pct"]) <= 3.0) == check_within, (best, chk)
     if round_seeds:
         # the check's knobs are the last round's, on the same packings: the same strengths but
-        # for the made-up strength's surface-energy term (1 kPa per J/m2); the shear stage's
-        # sample has the PB centre, 3 J/m2 (data/calibration/ranges.csv 0-6)
+        # for the made-up strength's surface-energy term (SE_GAIN); the shear stage's sample has
+        # the PB centre, 3 J/m2 (data/calibration/ranges.csv 0-6)
         d_se = chk["params"]["surface_energy"] - 3.0
-        assert np.allclose(chk["tau_Pa"], best["tau_Pa"], atol=1e3 * abs(d_se) + 1.0)
+        assert np.allclose(chk["tau_Pa"], best["tau_Pa"], atol=SE_GAIN * abs(d_se) + 5.0)
