@@ -199,10 +199,11 @@ def pareto_png(eff, df_res, alpha, png):
 
 
 # ------------------------------------------------------------------ stage 2: steepest ascent
-def run_sa_path(study, rows, centre, centre_run, prof, target, jobs):
+def run_sa_path(study, rows, rising, centre_run, prof, target, jobs):
     """Run the steepest path ``rows`` (step 0 first) and return (rows run, angles [deg], why it
-    stopped). ``centre`` [deg]: the response the path's direction was taken from (the centre
-    run's seed mean, or the PB mean).
+    stopped). ``rising``: the path was sent up toward the target (its direction came from the
+    centre run's seed mean, or the PB mean, which may lie on the other side of the target
+    from step 0 on the PB seed).
 
     Profile ``sa_sequential`` (standard since 2026-12-21 b): step 0 is taken from the centre run
     when that ran the same parameters on the PB seed (the same run, deterministic at one
@@ -238,8 +239,9 @@ def run_sa_path(study, rows, centre, centre_run, prof, target, jobs):
                 done.append(r)
                 angles.append(float(got[r["description"]]))
                 steps.append(i)
-        ends, why = calibration.steepest_path_stop(
-            centre, target, [a for i, a in zip(steps, angles) if i > 0])
+        if not steps or steps[0] != 0:
+            continue                    # no step 0 (it failed): the path has no start to compare
+        ends, why = calibration.steepest_path_stop(angles[0], target, angles[1:], rising=rising)
         if ends:
             stop = why
             break
@@ -280,7 +282,7 @@ def stage_sa(study, facs, keep, pb, base, prof, target, jobs, centre_seeds=None)
     tag = _tag(rows)              # over the whole planned path: the run names do not depend on
     for r in rows:                # where it stops
         r["description"] = f"{r['description']}_{tag}"
-    rows, y, stop = run_sa_path(study, rows, centre, centre_run, prof, target, jobs)
+    rows, y, stop = run_sa_path(study, rows, maximise, centre_run, prof, target, jobs)
     best = int(np.argmin(np.abs(y - target)))
     centre_vals = {f.name: float(rows[best][f.name]) for f in kf}
     half = {f.name: abs(path[f.name].iloc[1] - path[f.name].iloc[0]) if len(path) > 1 else f.half_range

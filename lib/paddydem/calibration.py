@@ -406,38 +406,44 @@ def refine_order(bbd_factors, bbd_coefs, bbd_p, pb_effects, pb_factors, alpha=0.
              for f in sorted(bbd_factors, key=lambda f: -abs(coded[f.symbol]))], source)
 
 
-def steepest_path_stop(centre, target, angles):
+def steepest_path_stop(start, target, angles, rising=None):
     """Whether a steepest-ascent (or descent) path toward ``target`` can stop, and why.
 
-    ``centre``: the response at step 0 [deg]; ``angles``: the responses of the steps 1, 2, ...
-    run so far, in path order [deg]. The path stops as soon as (Montgomery §11.2: "until no
-    further increase in the response is observed"):
+    ``start``: the response at step 0 on the path's own seed [deg]; ``angles``: the responses of
+    the steps 1, 2, ... run so far, in path order [deg]; ``rising``: whether the path was sent
+    up toward the target (default: ``start`` below it). The direction may come from another
+    reading of the centre than ``start`` (the study's seed mean at step 0), so it is passed
+    apart. The path stops as soon as (Montgomery §11.2: "until no further increase in the
+    response is observed"):
 
-    * ``"crossed"``: a step lies on the other side of the target from the centre (or on it);
-      the point nearest the target is then one of the two about the crossing, and the steps
-      beyond it only move away;
+    * ``"crossed"``: a step lies at or beyond the target in the direction of travel; the point
+      nearest the target is then one of the two about the crossing, and the steps beyond it
+      only move away;
     * ``"turned"``: the last two steps are both farther from the target than the nearest point
-      before them (one step farther may be a heap's scatter, 1.5-2.4 deg; two in a row is the
-      path leaving the target behind).
+      before them, step 0 included (one step farther may be a heap's scatter, 1.5-2.4 deg; two
+      in a row is the path leaving the target behind).
 
     Returns ``(stop, reason)``, reason ``""`` while the path goes on. The study runs the path in
     batches of as many steps as the profile has cores and asks this after each batch, so the
-    steps run do not depend on ``-j``. On the 11 distinct paths of the frozen standard studies
-    it keeps the same centre in 10 (tests/unit/test_steepest_stop.py).
+    steps run do not depend on ``-j``. On the 14 distinct paths of the frozen standard studies
+    it keeps the same centre in 13 (tests/unit/test_steepest_stop.py).
 
     >>> steepest_path_stop(28.82, 28.0, [22.79, 22.82])       # descending, past the target
     (True, 'crossed')
-    >>> steepest_path_stop(26.99, 30.0, [27.93, 29.43])       # still below: go on
+    >>> steepest_path_stop(24.03, 30.0, [27.93, 29.43])       # still below: go on
     (False, '')
     >>> steepest_path_stop(26.0, 30.0, [28.0, 25.5, 24.0])    # rose, then fell twice
     (True, 'turned')
+    >>> steepest_path_stop(24.77, 28.0, [26.17, 25.91], rising=True)   # nearer than step 0
+    (False, '')
     """
-    side = math.copysign(1.0, centre - target)
-    dist = [abs(centre - target)]
+    if rising is None:
+        rising = start < target
+    side = -1.0 if rising else 1.0          # the side of the target the path starts from
     for a in angles:
         if (a - target) * side <= 0:
             return True, "crossed"
-        dist.append(abs(a - target))
+    dist = [abs(start - target)] + [abs(a - target) for a in angles]
     if len(dist) >= 3 and min(dist[-2:]) > min(dist[:-2]):
         return True, "turned"
     return False, ""

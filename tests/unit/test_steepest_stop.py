@@ -37,14 +37,15 @@ def frozen_paths():
 
 
 def replay(centre, target, path, width=2):
-    """(steps run beyond step 0, the chosen step, why the path stopped)."""
+    """(steps run beyond step 0, the chosen step, why the path stopped); ``centre``: the
+    response the direction came from, ``path[0]`` step 0 on the path's seed."""
     run = []
     rest = list(path[1:])
     why = "all steps"
     while rest:
         run += rest[:width]
         rest = rest[width:]
-        stop, reason = calibration.steepest_path_stop(centre, target, run)
+        stop, reason = calibration.steepest_path_stop(path[0], target, run, rising=centre < target)
         if stop:
             why = reason
             break
@@ -74,14 +75,19 @@ def test_the_rule_keeps_the_frozen_centre_on_all_paths_but_one_and_saves_heaps()
     assert saved >= len(paths), saved
 
 
-@pytest.mark.parametrize("centre, target, steps, expect", [
-    (28.85, 28.0, [22.79], (True, "crossed")),          # descending: past the target at step 1
-    (26.99, 28.0, [27.93, 29.43], (True, "crossed")),   # ascending: past it at step 2
-    (26.99, 30.0, [27.93, 29.43], (False, "")),          # still below: the next batch runs
-    (26.99, 30.0, [27.93, 29.43, 24.12], (False, "")),   # one step back may be scatter
-    (26.99, 30.0, [27.93, 29.43, 24.12, 23.0], (True, "turned")),
-    (26.0, 30.0, [25.0, 24.0], (True, "turned")),        # the wrong way from the start
-    (28.0, 28.0, [25.0], (True, "crossed")),             # a centre on the target
+@pytest.mark.parametrize("start, target, steps, rising, expect", [
+    (28.82, 28.0, [22.79], None, (True, "crossed")),          # descending: past it at step 1
+    (24.03, 28.0, [27.93, 29.43], None, (True, "crossed")),   # ascending: past it at step 2
+    (24.03, 30.0, [27.93, 29.43], None, (False, "")),          # still below: the next batch
+    (24.03, 30.0, [27.93, 29.43, 24.12], None, (False, "")),   # one step back may be scatter
+    (24.03, 30.0, [27.93, 29.43, 24.12, 23.0], None, (True, "turned")),
+    (26.0, 30.0, [25.0, 24.0], None, (True, "turned")),        # the wrong way from the start
+    # the direction from a seed mean above the target, step 0 on the PB seed below it: the
+    # path descends, and a first step below the target has crossed it
+    (27.7, 28.0, [26.5], False, (True, "crossed")),
+    # the 28 deg study of 2026-12-21 b: the seed mean 26.77 sent the path up; step 0 on seed 1
+    # read 24.77, the steps 26.17 and 25.91 are both nearer than that: on
+    (24.77, 28.0, [26.17, 25.91], True, (False, "")),
 ])
-def test_stop_rule_cases(centre, target, steps, expect):
-    assert calibration.steepest_path_stop(centre, target, steps) == expect
+def test_stop_rule_cases(start, target, steps, rising, expect):
+    assert calibration.steepest_path_stop(start, target, steps, rising=rising) == expect
