@@ -62,7 +62,10 @@ With ``shear_pins_first`` (standard and paper profiles since 2026-12-17 d) stage
 after stage 1, at the PB centres of the loose-soil values, as sub-studies ``calib_<profile>_shear_*``
 that studies of other target angles share; stages 2-4 then run at the shear's modulus and
 friction over the PB factors it left free, and the steepest ascent takes its direction from the
-centre run on two seeds (``<study>_sa_centre``), not from the PB mean.
+centre run on two seeds (``<study>_sa_centre``), not from the PB mean. Since 2026-12-21 b
+(standard and paper): the shear's rounds run on the check's packings (``shear_round_seeds``),
+soil-soil rolling friction stays at the shear's value (``shear_held``), and the steepest path
+runs in batches until it crosses the target (``sa_sequential``).
 """
 import argparse
 import json
@@ -209,9 +212,9 @@ def run_sa_path(study, rows, rising, centre_run, prof, target, jobs):
     when that ran the same parameters on the PB seed (the same run, deterministic at one
     thread), and the steps after it run in batches of ``cores`` until
     ``calibration.steepest_path_stop`` says the path crossed the target or turned away. Before
-    (and without the profile key), every step ran in one batch: in the frozen studies 6 of the
-    8 heaps of a descending path lay beyond a crossing at step 1 (2.8 of the 35 min of the
-    first loop of ``standard_2026-12-21_a28_dt_damping``)."""
+    (and without the profile key), every step ran in one batch: in
+    ``standard_2026-12-21_a28_dt_damping`` 4 of the path's 6 heaps lay beyond a crossing at
+    step 1 and its step 0 repeated a centre run (2.8 of the 35 min of its first loop)."""
     if not prof.get("sa_sequential"):
         df = run_rows("repose", study, "sa", rows, jobs)
         ok = set(df["description"])
@@ -742,8 +745,10 @@ def refine_shear(study, stage, shear_base, sm, prof, jobs, x, offs=(), history=N
     one), and seed 1's is the panel's strongest: in the 28 and 26 deg studies on the damped step
     the check read seed 1 within 0.4 % of the shear stage's last round and seeds 2-4 3-24 %
     below it, so the check missed by -7.1 / -3.8 / -4.7 % at the shear's own values, whatever
-    the angle did (``data/calibration/standard_2026-12-21_a28_dt_damping/``). ``offs``: misses [Pa per stress] measured before at
-    this ``shear_base`` (the coupling rounds start from the check's). Returns the best round
+    the angle did (``data/calibration/standard_2026-12-21_a28_dt_damping/``).
+
+    ``offs``: misses [Pa per stress] measured before at this ``shear_base`` (the coupling rounds
+    start from the check's). Returns the best round
     (its knobs, tau_Pa, err_pct, round, stage, tag); appends each round to ``history``."""
     # profile "shear_rule": both keep the corners' model and shift it by how far the rounds
     # missed it: "offset" (the studies frozen before 2026-12-17 c) by the last round's miss,
