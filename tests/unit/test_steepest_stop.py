@@ -26,6 +26,8 @@ def frozen_paths():
         if not (d / "sa_responses.csv").exists() or not (d / "summary.json").exists():
             continue
         s = json.loads((d / "summary.json").read_text())
+        if "stopped" in s["steepest"]:
+            continue        # a study that ran the rule itself (sa_sequential): no full path
         df = pd.read_csv(d / "sa_responses.csv")
         path = df[df["stage"] == "sa"].sort_values("description")["r.angle_deg"].tolist()
         # before 2026-12-17 d the direction came from the PB mean, and the summary said so later
@@ -91,3 +93,24 @@ def test_the_rule_keeps_the_frozen_centre_on_all_paths_but_one_and_saves_heaps()
 ])
 def test_stop_rule_cases(start, target, steps, rising, expect):
     assert calibration.steepest_path_stop(start, target, steps, rising=rising) == expect
+
+
+def test_the_studies_that_ran_the_rule_stopped_where_it_says():
+    # the studies frozen since sa_sequential: their recorded path (step 0 the centre run on the
+    # PB seed) replayed in batches of 2 stops as it did, and none ran a step after the stop
+    ran = 0
+    for d in sorted(CAL.glob("standard_*")):
+        if not (d / "summary.json").exists():
+            continue
+        s = json.loads((d / "summary.json").read_text())
+        sa = s.get("steepest", {})
+        if "stopped" not in sa:
+            continue
+        ran += 1
+        ys = [r["angle_deg"] for r in sa["path"]]
+        assert sa["path"][0]["description"].startswith("sa_centre_")
+        rising = sa["direction_from"]["mean"] < s["target_angle_deg"]
+        n_run, best, why = replay(sa["direction_from"]["mean"], s["target_angle_deg"], ys)
+        assert n_run == len(ys) - 1 and why == sa["stopped"] and best == sa["best_step"], d.name
+        assert rising == sa["maximise"]          # the direction the study recorded
+    assert ran >= 2
