@@ -266,7 +266,7 @@ def stage_sa(study, facs, keep, pb, base, prof, target, jobs, centre_seeds=None)
         stat, angles, df0 = verify(study, "sa_centre", row0, centre_seeds, jobs)
         centre = stat["mean"]
         centre_run = {"seeds": list(centre_seeds), "angles": angles, "mean": centre}
-        on_pb = df0[df0["description"] == f"sa_centre_{_tag(row0)}_s{prof['pb_seed']}"]
+        on_pb = df0[df0["description"] == verify_description("sa_centre", row0, prof["pb_seed"])]
         if len(on_pb):      # the path's step 0 (run_sa_path reuses it)
             centre_run.update(params=dict(row0, seed=prof["pb_seed"]),
                               description=str(on_pb["description"].iloc[0]),
@@ -415,9 +415,13 @@ def _tag(params):
     return hashlib.sha1(json.dumps(params, sort_keys=True).encode()).hexdigest()[:6]
 
 
+def verify_description(stage, params, seed):
+    """The run name of ``params`` on ``seed`` in a verification-like stage (``verify``)."""
+    return f"{stage}_{_tag(params)}_s{seed}"
+
+
 def verify(study, stage, params, seeds, jobs):
-    tag = _tag(params)
-    rows = [dict(params, seed=s, description=f"{stage}_{tag}_s{s}") for s in seeds]
+    rows = [dict(params, seed=s, description=verify_description(stage, params, s)) for s in seeds]
     df = run_rows("repose", study, stage, rows, jobs)
     angles = df["r.angle_deg"].tolist()
     return calibration.seed_summary(angles), angles, df

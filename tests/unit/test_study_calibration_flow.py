@@ -714,9 +714,10 @@ def test_the_steepest_path_runs_in_batches_until_it_crosses_the_target(study, mo
     assert len(sa["path"]) == 1 + sizes[-1]
     ys = [r["angle_deg"] for r in sa["path"]]
     side = 1 if sa["direction_from"]["mean"] > 27 else -1
-    if sa["stopped"] == "crossed":
-        assert (ys[-1] - 27) * side <= 0 or (ys[-2] - 27) * side <= 0
-        assert all((y - 27) * side > 0 for y in ys[1:-2])
+    # the made-up heap rises steadily along the path: it stops at the batch that crosses 27 deg
+    assert sa["stopped"] == "crossed"
+    assert (ys[-1] - 27) * side <= 0 or (ys[-2] - 27) * side <= 0
+    assert all((y - 27) * side > 0 for y in ys[1:-2])
     # without the profile key every step runs in one batch, step 0 on the PB seed included
     with_profile(mod, monkeypatch, out, sa_sequential=False)
     calls.clear()

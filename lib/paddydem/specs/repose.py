@@ -20,7 +20,8 @@ PACKING_PARAMS = ("seed", "r_mean", "size_min", "size_max", "cyl_radius", "fill_
 TIME_STEP_PARAMS = [
     Param("dt_factor", 0.5, "-", 0.05, 1.3, "time step / P-wave time step; with dt_damping, "
           "the step / (P-wave step x the damped-oscillator factor of the lowest restitution; "
-          "1.34 failed heaps at restitution 0.2). "
+          "1.27 failed 4 of 6 heaps at restitution 0.2, data/calibration/"
+          "dt_damping_standard_2026-12-21/dt_pb3). "
           "Above 0.9 only with dt_damping (check_row): a flat 0.8 left heaps at restitution 0.2 "
           "unsettled (docs/calibration.md)", "numerical"),
     Param("dt_damping", False, "-", doc="time-step rule: False, dt = dt_factor x the P-wave step "
