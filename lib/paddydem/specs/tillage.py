@@ -166,6 +166,12 @@ PARAMS = [
           "and is the standard profile's value; docs/tillage.md)", "numerical"),
     Param("straw_young_scale", 1.0, "-", 0.1, 1000.0, "multiplies the straw's Young's modulus "
           "(contact stiffness only; 1 = Table 3)", "numerical (see docs: straw pushed through facets)"),
+    Param("straw_density_scale", 1.0, "-", 1.0, 100.0, "multiplies the straw's density: mass "
+          "scaling (its mass and inertia, not its contact stiffness; 1 = Table 3). A straw "
+          "contact's step limit goes as sqrt(mass / stiffness), so x4 buys the doubled step "
+          "(clump_dt_scale 1.0) that straw_young_scale 0.25 buys by softening the contacts. "
+          "Masses in the record and straw_*.csv are Table 3's (divided back)",
+          "numerical (docs/tillage.md \"Mass-scaled straw\")"),
     Param("straw_inertia_floor", 0.1, "-", 0.0, 1.0, "every principal inertia of a straw clump "
           "raised to >= this fraction of its largest (the spin about the straw's own axis, 100x "
           "less inert, is not energy-stable; 0 = the rigid clump's inertia)",

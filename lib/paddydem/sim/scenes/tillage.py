@@ -178,6 +178,9 @@ def _run_once(params, run_rec, dt_scale=1.0):
     mat = materials.create(O, mset, names, bonded=bonded)
     if p["straw_young_scale"] != 1.0:
         O.materials[mat["straw"]].young *= p["straw_young_scale"]
+    if p["straw_density_scale"] != 1.0:
+        # before any straw exists: the clumps take their mass and inertia from it
+        O.materials[mat["straw"]].density *= p["straw_density_scale"]
 
     # ---- stubble holes, soil, walls ------------------------------------------------------
     rng = np.random.default_rng(p["seed"] + 7)
@@ -348,6 +351,7 @@ def _run_once(params, run_rec, dt_scale=1.0):
     _, spb, srb = probes.soil_state(soil["ids"])
     grid_b = tm.surface_grid(spb, srb, xe, ye)
     com_b, m_straw = probes.straw_state(straw_groups)
+    m_straw = m_straw / p["straw_density_scale"]     # Table 3's masses, not the scaled ones
     bur_b = tm.buried(com_b, clumps.STRAW_R, grid_b, xe, ye, p["burial_margin"])
     # snapshot view: the bin and its approach (grains thrown metres away are counted, not drawn)
     view = dict(x_lim=(-approach, L + 0.3), y_lim=(-0.1, W + 0.1),
