@@ -1,6 +1,6 @@
 """The shear's rounds on the check's panel of packings (profile ``shear_round_seeds``), from the
 frozen records (READMEs in data/calibration/standard_2026-12-21_a28_dt_damping and
-standard_2026-12-21b_a28_panel_held_firstloop).
+standard_2026-12-21b_a28_panel_held).
 
 1. Rounds on seed 1 alone calibrate seed 1's packing: at the 28 deg study on the damped step the
    check read seed 1 within 0.4 % of the stage's last round at every stress, and the panel's other
@@ -41,7 +41,7 @@ def test_rounds_on_seed_1_calibrate_seed_1s_packing():
 
 
 def test_rounds_on_the_panel_leave_the_check_where_they_ended():
-    d = CAL / "standard_2026-12-21b_a28_panel_held_firstloop"
+    d = CAL / "standard_2026-12-21b_a28_panel_held"
     s = json.loads((d / "summary.json").read_text())
     best, chk = s["shear"]["best"], s["shear_check"]
     assert best["stage"] == "shear_v2" and max(abs(e) for e in best["err_pct"]) <= 3.0
@@ -62,3 +62,22 @@ def test_rounds_on_the_panel_leave_the_check_where_they_ended():
     for j, p in enumerate(sorted(t)):
         mean = np.mean([c[(sd, p)] for sd in (1, 2, 3, 4)])
         assert abs(100 * (mean - t[p]) / t[p] - chk["err_pct"][j]) < 1e-6
+
+
+def test_the_joint_rounds_at_the_held_pin_chase_the_heaps_scatter():
+    """The three joint rounds of the held study (README there, point 3): each predicted 28 deg
+    and both tests within tolerance, and each 4-heap mean landed 1.3-2.8 deg off; the local plane
+    through their 24 heaps scatters by ~2.8 deg per heap, with no slope in soil friction beyond
+    its standard error."""
+    s = json.loads((CAL / "standard_2026-12-21b_a28_panel_held" / "summary.json").read_text())
+    loops = s["coupling"]["loops"]
+    assert [lp["round"] for lp in loops] == [1, 2, 3]
+    for lp in loops:
+        assert abs(lp["predicted"]["angle_deg"] - 28.0) < 0.05
+        assert 1.3 < abs(lp["angle"]["mean"] - lp["predicted"]["angle_deg"]) < 2.9
+        assert lp["score"] > 1.0                     # neither round met both tests
+    fit = s["coupling"]["model_at_end"]["fit"]
+    assert fit["n"] == 24 and 2.5 < fit["residual_sd"] < 3.2
+    assert abs(fit["slopes"]["friction_ss"]) < fit["slopes_se"]["friction_ss"]
+    assert fit["slopes"]["rolling_ss"] < -2 * fit["slopes_se"]["rolling_ss"]
+    assert s["reached"] is False
