@@ -1272,8 +1272,8 @@ def main(argv=None):
         # ran them (the PB centres), so that the angle's knobs leave the strength where the
         # rounds put it. At 28 deg (2026-12-21 b) the steepest path moved soil-soil rolling
         # friction 0.20 -> 0.28, which adds ~+77 kPa per unit at 50 kPa (+10 % there)
-        held = {k: shear_base[k] for k in prof.get("shear_held", []) if k in shear_base}
-        pinned.update(clip_params(held))
+        held = clip_params({k: shear_base[k] for k in prof.get("shear_held", []) if k in shear_base})
+        pinned.update(held)
         # the angle's DOE runs over the factors the shear left free
         keep = [e["symbol"] for e in pb["effects"]
                 if e["name"] not in pinned][:prof["n_bbd_factors"]]
