@@ -1,0 +1,45 @@
+"""The standard tillage study with mass-scaled straw against the jam study, from the frozen records
+(data/tillage/heavy_straw_study_2026-12-21/README.md; docs/tillage.md "Mass-scaled straw").
+
+1. The same design point and packing seed per run, so the runs pair; the straw lies where it lay
+   (same count, same surface mass: the record's masses are Table 3's, the x4 divided back).
+2. The doubled step lowers PC: most runs lower, the mean ratio a few per cent below 1.
+"""
+import json
+
+import numpy as np
+
+from paddydem import paths
+
+TIL = paths.DATA / "tillage"
+POINT = ("rear_offset_z", "rotation_speed", "forward_speed", "seed")
+
+
+def records(study):
+    return {f.parent.name: json.loads(f.read_text())
+            for f in (TIL / study / "runs").glob("*/record.json")}
+
+
+def test_mass_scaled_straw_pairs_with_the_jam_study_and_lowers_pc():
+    heavy, jam = records("heavy_straw_study_2026-12-21"), records("standard_study_2026-12-18_jam")
+    assert len(heavy) == 17 and set(heavy) <= set(jam)
+    ratios = []
+    for run, h in heavy.items():
+        j = jam[run]
+        assert all(h["params"][k] == j["params"][k] for k in POINT), run
+        # the jam study predates the parameter: its straw had Table 3's density
+        assert h["params"]["straw_density_scale"] == 4.0 and "straw_density_scale" not in j["params"]
+        # the doubled step (x the half of a retry)
+        assert h["params"]["clump_dt_scale"] == 1.0
+        assert np.isclose(h["results"]["dt_s"], 2 * h["results"]["dt_retry_scale"] * j["results"]["dt_s"],
+                          rtol=1e-6)
+        assert h["results"]["n_straw"] == j["results"]["n_straw"]
+        assert np.isclose(h["results"]["straw_surface_mass_before_kg"],
+                          j["results"]["straw_surface_mass_before_kg"], rtol=1e-9)
+        ratios.append(h["results"]["power_total_0.9m_kW"] / j["results"]["power_total_0.9m_kW"])
+    ratios = np.array(ratios)
+    assert (ratios < 1).sum() >= 12
+    assert 0.95 < ratios.mean() < 0.99
+    # the retried runs ran at half the step (the jam study's), the others at the doubled one
+    retried = sorted(r for r, h in heavy.items() if h["results"]["dt_retry_scale"] != 1.0)
+    assert retried == ["run06", "run08"]
