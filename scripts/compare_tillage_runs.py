@@ -6,13 +6,19 @@ BEFORE and AFTER are study folders (``out/<study>`` or a frozen copy in ``data/t
 ``responses.csv`` (:mod:`paddydem.batch`). Runs are paired by their description (run01, run13,
 ...) and must have the same design point (Ln, w, v and seed); a pair whose point differs is an
 error, not a comparison. For every pair it prints PC [kW, 0.9 m shafts], M [%], each shaft's
-rattle index (from ``torque_rattle.csv`` for studies whose records predate it) and the
-stubbles jammed, before and after, and for the runs at the design centre
-(the replicates) the mean and sd of PC and M in both studies: the pure error each study's ANOVA
-rests on. Where AFTER lacks a run of BEFORE it is listed as missing (a study still running).
-Writes the paired table as CSV with ``--csv`` (refused if the file exists).
+rattle index (from ``torque_rattle.csv`` for studies whose records predate it), the
+stubbles jammed, and each shaft's power and stubbles present in its torque window (read from the
+run records, ``runs/<run>/record.json``, where the folder has them), before and after; for the
+runs at the design centre (the replicates) the mean and sd of PC and M in both studies: the
+pure error each study's ANOVA rests on. Then the paired shifts (``shifts``): PC, each shaft's
+power [% of BEFORE] and M [points] as mean, sd, se, paired-t p and runs lower, and the PC
+shift regressed on the shift of stubbles present in the windows, so a change that makes the
+jam guard take stubbles out earlier is told from one that moves the soil's load. Where AFTER
+lacks a run of BEFORE it is listed as missing (a study still running). Writes the paired table
+as CSV with ``--csv`` (refused if the file exists).
 """
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -21,12 +27,16 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "lib"))
 import numpy as np    # noqa: E402
 import pandas as pd   # noqa: E402
 
+from scipy import stats   # noqa: E402
+
 from paddydem import tables, tillage_metrics as tm   # noqa: E402
 
 POINT = ["p.rear_offset_z", "p.rotation_speed", "p.forward_speed", "p.seed"]
 SHOWN = [("r.power_total_0.9m_kW", "PC_kW"), ("r.straw_burial_rate_pct", "M_pct"),
          ("r.torque_rattle_front", "rattle_front"), ("r.torque_rattle_rear", "rattle_rear"),
-         ("r.stubble_jammed_n", "stubble_jammed")]
+         ("r.stubble_jammed_n", "stubble_jammed"),
+         ("r.power_front_0.9m_kW", "PC_front_kW"), ("r.power_rear_0.9m_kW", "PC_rear_kW"),
+         ("r.stubbles_front", "stubbles_front"), ("r.stubbles_rear", "stubbles_rear")]
 
 
 def load(study):
@@ -38,7 +48,30 @@ def load(study):
     if missing:
         raise ValueError(f"{f}: no column(s) {', '.join(missing)} (not a tillage study)")
     # studies frozen before the scene recorded the rattle index: read off their stored series
-    return tm.with_rattle_index(d, study).set_index("description")
+    d = tm.with_rattle_index(d, study)
+    for shaft in ("front", "rear"):
+        d[f"r.stubbles_{shaft}"] = [window_stubbles(Path(study) / "runs" / run, shaft)
+                                    for run in d["description"]]
+    return d.set_index("description")
+
+
+def window_stubbles(run_dir, shaft):
+    """Stubbles present in ``shaft``'s torque window (:func:`tillage_metrics.stubbles_present`)
+    from the run's record; NaN without a record, a window or a stubble count (runs without
+    stubble, or a study frozen without its records). A record that is there but unreadable is
+    an error: a comparison should not quietly lose a run."""
+    f = Path(run_dir) / "record.json"
+    if not f.is_file():
+        return np.nan
+    try:
+        res = json.loads(f.read_text())["results"]
+    except (ValueError, KeyError) as exc:
+        raise ValueError(f"{f}: unreadable record ({exc})") from None
+    window, n = res.get(f"window_{shaft}_s"), res.get("n_stubble")
+    if not window or not n:
+        return np.nan
+    times = [j["t_s"] for j in res.get("stubble_jammed") or []]
+    return tm.stubbles_present(times, n, window)
 
 
 def paired(before, after):
@@ -88,6 +121,57 @@ def centre_stats(p):
     return out
 
 
+def shifts(p):
+    """Paired shifts AFTER against BEFORE over the runs both have: a DataFrame indexed by
+    response (PC, PC_front, PC_rear in % of BEFORE; M in points), columns ``n`` (pairs),
+    ``mean``, ``sd`` (of a pair), ``se``, ``p`` (paired t-test of a zero mean) and ``lower``
+    (runs where AFTER is below BEFORE); and a dict ``jam`` of the PC shift [%] regressed on the
+    shift of stubbles present in the two windows (mean of front and rear [-]): ``slope`` [% per
+    stubble], ``intercept`` [%] (the shift at equal stubbles), their ``se`` and ``n``; empty with
+    fewer than 3 pairs or no spread in the stubble shift.
+
+    >>> idx = pd.Index(["run01", "run02", "run03", "run04"], name="run")
+    >>> p = pd.DataFrame({"PC_kW_before": [10.0, 20.0, 15.0, 12.0],
+    ...                   "PC_kW_after": [9.5, 19.0, 15.0, 11.4],
+    ...                   "M_pct_before": [90.0, 92.0, 94.0, 96.0],
+    ...                   "M_pct_after": [91.0, 92.0, 93.0, 96.0]}, index=idx)
+    >>> tab, jam = shifts(p)
+    >>> round(float(tab.loc["PC", "mean"]), 2), int(tab.loc["PC", "lower"]), jam
+    (-3.75, 3, {})
+    >>> float(tab.loc["M", "mean"])
+    0.0
+    """
+    rows = {}
+    for name, unit in (("PC", "%"), ("PC_front", "%"), ("PC_rear", "%"), ("M", "points")):
+        col = "M_pct" if name == "M" else f"{name}_kW"
+        if f"{col}_before" not in p.columns:
+            continue
+        b, a = p[f"{col}_before"], p[f"{col}_after"]
+        ok = b.notna() & a.notna()
+        if ok.sum() < 2:
+            continue
+        d = (a[ok] - b[ok]) if unit == "points" else 100.0 * (a[ok] / b[ok] - 1.0)
+        sd = float(d.std(ddof=1))
+        rows[name] = {"unit": unit, "n": int(ok.sum()), "mean": float(d.mean()), "sd": sd,
+                      "se": sd / np.sqrt(ok.sum()),
+                      "p": float(stats.ttest_1samp(d, 0.0).pvalue) if sd > 0 else np.nan,
+                      "lower": int((a[ok] < b[ok]).sum())}
+    jam = {}
+    need = [f"stubbles_{s}_{t}" for s in ("front", "rear") for t in ("before", "after")]
+    if all(c in p.columns for c in need) and "PC_kW_after" in p.columns:
+        ok = p[need + ["PC_kW_before", "PC_kW_after"]].notna().all(axis=1)
+        q = p[ok]
+        ds = ((q["stubbles_front_after"] + q["stubbles_rear_after"])
+              - (q["stubbles_front_before"] + q["stubbles_rear_before"])) / 2.0
+        dpc = 100.0 * (q["PC_kW_after"] / q["PC_kW_before"] - 1.0)
+        if len(q) >= 3 and ds.std() > 0:
+            lr = stats.linregress(ds, dpc)
+            jam = {"n": int(len(q)), "stubble_shift_mean": float(ds.mean()),
+                   "slope": float(lr.slope), "slope_se": float(lr.stderr),
+                   "intercept": float(lr.intercept), "intercept_se": float(lr.intercept_stderr)}
+    return pd.DataFrame.from_dict(rows, orient="index"), jam
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("before")
@@ -110,6 +194,15 @@ def main(argv=None):
           f"{c['PC_kW_before_sd']:.2f} -> {c['PC_kW_after_mean']:.2f} +- {c['PC_kW_after_sd']:.2f} "
           f"kW (sd); M {c['M_pct_before_mean']:.2f} +- {c['M_pct_before_sd']:.2f} -> "
           f"{c['M_pct_after_mean']:.2f} +- {c['M_pct_after_sd']:.2f} %")
+    tab, jam = shifts(p)
+    if len(tab):
+        print("\npaired shifts, after - before (PC and each shaft's power in % of before, M in points):")
+        print(tab.to_string(float_format=lambda v: f"{v:.3g}"))
+    if jam:
+        print(f"PC shift on the shift of stubbles present in the windows ({jam['n']} runs, "
+              f"{jam['stubble_shift_mean']:+.2f} stubbles on average): "
+              f"{jam['slope']:+.2f} +- {jam['slope_se']:.2f} % per stubble; at equal stubbles "
+              f"{jam['intercept']:+.2f} +- {jam['intercept_se']:.2f} % (se)")
     if a.csv:
         if Path(a.csv).exists():
             print(f"error: {a.csv} exists (nothing is overwritten)", file=sys.stderr)

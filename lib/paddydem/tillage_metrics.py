@@ -320,6 +320,29 @@ def torque_rattle(t, soil_torque, window):
     return float(np.sqrt(np.mean(d2 * d2)) / mean) if mean > 0 else float("inf")
 
 
+def stubbles_present(removal_times, n_stubble, window):
+    """Mean number of stubbles in the scene over a torque window [-]: ``n_stubble`` less those
+    the jam guard took out (``removal_times`` [s], the record's ``stubble_jammed[*].t_s``), each
+    counted for the part of the window after its removal. A study compared with another at a
+    different step can then tell a power shift made by the guard (fewer stubbles in the window)
+    from one made by the soil.
+
+    >>> stubbles_present([], 5, (1.0, 2.0))
+    5.0
+    >>> stubbles_present([0.5, 1.5, 3.0], 5, (1.0, 2.0))   # one gone before, one halfway
+    3.5
+    >>> stubbles_present([1.0], 5, (2.0, 2.0))
+    Traceback (most recent call last):
+    ...
+    ValueError: empty torque window (2.0, 2.0)
+    """
+    t0, t1 = float(window[0]), float(window[1])
+    if not t1 > t0:
+        raise ValueError(f"empty torque window {tuple(window)}")
+    gone = sum(min(max((t1 - float(t)) / (t1 - t0), 0.0), 1.0) for t in removal_times)
+    return float(n_stubble) - gone
+
+
 def with_rattle_index(resp, study_dir):
     """A study's responses (``responses.csv`` rows with a ``description`` column) with every
     shaft's rattle index as ``r.torque_rattle_<shaft>``: the records' own (runs since

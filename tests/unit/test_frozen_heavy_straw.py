@@ -43,3 +43,20 @@ def test_mass_scaled_straw_pairs_with_the_jam_study_and_lowers_pc():
     # the retried runs ran at half the step (the jam study's), the others at the doubled one
     retried = sorted(r for r, h in heavy.items() if h["results"]["dt_retry_scale"] != 1.0)
     assert retried == ["run06", "run08"]
+
+
+def test_the_doubled_steps_power_shift_sits_in_the_rear_shaft_not_in_the_jam_guard(load_script):
+    """scripts/compare_tillage_runs.py's paired shifts on the two frozen studies: the rear shaft
+    (210 mm, 90 mm into the pan) reads clearly lower, the front one (130 mm) not; and the PC
+    shift does not follow the stubbles the guard took out: at equal stubbles it is still a few
+    per cent."""
+    cmp = load_script("compare_tillage_runs")
+    p = cmp.paired(cmp.load(TIL / "standard_study_2026-12-18_jam"),
+                   cmp.load(TIL / "heavy_straw_study_2026-12-21"))
+    assert p["stubbles_rear_after"].notna().all() and (p["stubbles_front_before"] <= 5).all()
+    tab, jam = cmp.shifts(p)
+    assert tab.loc["PC_rear", "p"] < 1e-3 and -8 < tab.loc["PC_rear", "mean"] < -4
+    assert tab.loc["PC_front", "p"] > 0.1
+    assert jam["n"] == 17 and jam["stubble_shift_mean"] < 0      # the guard took out more
+    assert abs(jam["slope"]) < 2 * jam["slope_se"]                # ... and that is not the shift
+    assert jam["intercept"] + 2 * jam["intercept_se"] < 0
