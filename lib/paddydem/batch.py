@@ -123,18 +123,35 @@ def forecast(scene, todo_rows, done, header=None, jobs=2):
     ``relative_cost``). The seconds per unit of relative cost is the median over the finished
     runs of wall time / cost; each pending run is expected to take its cost times that, and
     :func:`makespan` lays them out on ``jobs`` workers in the order the batch starts them
-    (:func:`longest_first`). Returns None when no finished run has a wall time, else
+    (:func:`longest_first`). A run that generated its packing (``results.packing_generated``)
+    or waited for another job's (``packing_wait_s``) says more about that packing than about
+    its own cost, so the basis leaves it out, or, when every finished run is such a run, counts
+    its wall time less the wait. Returns None when no finished run has a wall time, else
     {"s_per_cost", "basis_runs", "run_walls_s" (start order), "core_s", "makespan_s"}.
 
     >>> done = [({"x": 1}, {"wall_time_s": 10.0}), ({"x": 2}, {"wall_time_s": 12.0})]
     >>> f = forecast("drop", [{"x": 3}] * 3, done, jobs=2)
     >>> f["s_per_cost"], f["makespan_s"]
     (11.0, 22.0)
+    >>> gen = ({"x": 4}, {"wall_time_s": 300.0, "results": {"packing_generated": 1}})
+    >>> forecast("drop", [{"x": 3}], done + [gen])["s_per_cost"]
+    11.0
+    >>> wait = ({"x": 5}, {"wall_time_s": 90.0, "results": {"packing_wait_s": 80.0}})
+    >>> forecast("drop", [{"x": 3}], [wait])["s_per_cost"]
+    10.0
     """
     def cost(row):
         return parameters.relative_cost(scene, row, header)
-    ratios = [float(rec["wall_time_s"]) / cost(row) for row, rec in done
-              if rec and rec.get("wall_time_s") and cost(row) > 0]
+
+    def packing_time(rec):
+        res = rec.get("results") or {}
+        return bool(res.get("packing_generated")), float(res.get("packing_wait_s") or 0.0)
+
+    timed = [(row, rec) for row, rec in done
+             if rec and rec.get("wall_time_s") and cost(row) > 0]
+    plain = [(row, rec) for row, rec in timed if packing_time(rec) == (False, 0.0)]
+    ratios = [(float(rec["wall_time_s"]) - packing_time(rec)[1]) / cost(row)
+              for row, rec in (plain or timed)]
     if not ratios:
         return None
     import statistics
