@@ -2,14 +2,16 @@
 
     /usr/bin/python3 scripts/paired_check.py data/calibration/lift_speed_standard_2026-12-18 \
         --factor p.lift_speed --reference 0.05 [--response r.angle_deg] [--pair p.seed]
-        [--where p.surface_energy=0]
+        [--where p.surface_energy=0] [--relative]
 
 Reads the ``responses.csv`` of one or more study folders (frozen or under ``out/``; or a CSV
 named directly, e.g. a frozen calibration's ``verify_responses.csv``), keeps the
 finished runs (``status`` ok), and prints per level of ``--factor``: the number of runs, the mean
 and sd of ``--response``; then, per level against ``--reference``, the mean paired difference
 over the ``--pair`` values (seeds) that both levels have, its 95 % CI (Student t) and the paired
-t-test's p. The lift-speed and surface-energy checks of docs/calibration.md are read with it
+t-test's p (``--relative``: the difference in % of the pair's reference run, level / reference
+- 1, and the t-test on those ratios; for a response such as a torque whose scatter grows with
+it). The lift-speed and surface-energy checks of docs/calibration.md are read with it
 (one pairing column: a check paired by seed and stress, as the shear rate's, is not). A run
 duplicated across folders (same factor level and seed, e.g. a check that repeats a study's
 runs) counts once.
@@ -57,14 +59,17 @@ def levels(d, factor, response):
     return d.groupby(factor)[response].agg(n="count", mean="mean", sd="std").reset_index()
 
 
-def paired(d, factor, response, pair, reference):
-    """Per level other than ``reference``: n pairs, mean difference (level - reference), its
-    95 % CI half width and the paired t-test's p.
+def paired(d, factor, response, pair, reference, relative=False):
+    """Per level other than ``reference``: n pairs, mean difference (level - reference; with
+    ``relative`` in % of the reference run of the pair), its 95 % CI half width, the sd of one
+    pair's difference and the t-test's p (paired; with ``relative`` one-sample on the ratios).
 
     >>> d = pd.DataFrame({"v": [1, 1, 1, 2, 2, 2], "seed": [1, 2, 3, 1, 2, 3],
     ...                   "y": [10.0, 12.0, 11.0, 12.0, 13.0, 13.5]})
     >>> paired(d, "v", "y", "seed", 1).round(3).to_dict("records")
-    [{'v': 2, 'n': 3, 'diff': 1.833, 'ci95': 1.897, 'p': 0.053}]
+    [{'v': 2, 'n': 3, 'diff': 1.833, 'ci95': 1.897, 'sd': 0.764, 'p': 0.053}]
+    >>> paired(d, "v", "y", "seed", 1, relative=True).round(2).to_dict("records")
+    [{'v': 2, 'n': 3, 'diff_pct': 17.02, 'ci95': 18.99, 'sd': 7.65, 'p': 0.06}]
     """
     wide = d.pivot_table(index=pair, columns=factor, values=response)
     if reference not in wide:
@@ -74,11 +79,13 @@ def paired(d, factor, response, pair, reference):
         if lev == reference:
             continue
         both = wide[[lev, reference]].dropna()
-        x = both[lev] - both[reference]
+        x = (100.0 * (both[lev] / both[reference] - 1.0) if relative
+             else both[lev] - both[reference])
         n = len(x)
         ci = stats.t.ppf(0.975, n - 1) * x.std() / np.sqrt(n) if n > 1 else float("nan")
-        p = stats.ttest_rel(both[lev], both[reference]).pvalue if n > 1 else float("nan")
-        rows.append({factor: lev, "n": n, "diff": x.mean(), "ci95": ci, "p": p})
+        p = stats.ttest_1samp(x, 0.0).pvalue if n > 1 else float("nan")
+        rows.append({factor: lev, "n": n, "diff_pct" if relative else "diff": x.mean(),
+                     "ci95": ci, "sd": x.std() if n > 1 else float("nan"), "p": p})
     return pd.DataFrame(rows)
 
 
@@ -91,6 +98,8 @@ def main(argv=None):
     ap.add_argument("--pair", default="p.seed")
     ap.add_argument("--where", action="append", default=[], metavar="COLUMN=VALUE",
                     help="keep only runs with this (numeric) value, e.g. p.lift_speed=0.05")
+    ap.add_argument("--relative", action="store_true",
+                    help="differences in %% of the reference run of each pair")
     args = ap.parse_args(argv)
     try:
         where = []
@@ -100,8 +109,8 @@ def main(argv=None):
                 raise ValueError(f"--where {w!r}: expected COLUMN=VALUE")
             where.append((col, float(val)))
         d = load(args.folders, args.factor, args.response, args.pair, tuple(where))
-        lv, pr = levels(d, args.factor, args.response), paired(d, args.factor, args.response,
-                                                               args.pair, args.reference)
+        lv = levels(d, args.factor, args.response)
+        pr = paired(d, args.factor, args.response, args.pair, args.reference, args.relative)
     except (OSError, KeyError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
