@@ -47,9 +47,8 @@ def test_mass_scaled_straw_pairs_with_the_jam_study_and_lowers_pc():
 
 def test_the_doubled_steps_power_shift_sits_in_the_rear_shaft_not_in_the_jam_guard(load_script):
     """scripts/compare_tillage_runs.py's paired shifts on the two frozen studies: the rear shaft
-    (210 mm, 90 mm into the pan) reads clearly lower, the front one (130 mm) not; and the PC
-    shift does not follow the stubbles the guard took out: at equal stubbles it is still a few
-    per cent."""
+    reads clearly lower, the front one not; and the PC shift does not follow the stubbles the
+    guard took out: at equal stubbles it is still a few per cent."""
     cmp = load_script("compare_tillage_runs")
     p = cmp.paired(cmp.load(TIL / "standard_study_2026-12-18_jam"),
                    cmp.load(TIL / "heavy_straw_study_2026-12-21"))
