@@ -29,7 +29,7 @@ import pandas as pd   # noqa: E402
 
 from scipy import stats   # noqa: E402
 
-from paddydem import tables, tillage_metrics as tm   # noqa: E402
+from paddydem import fieldstats, tables, tillage_metrics as tm   # noqa: E402
 
 POINT = ["p.rear_offset_z", "p.rotation_speed", "p.forward_speed", "p.seed"]
 SHOWN = [("r.power_total_0.9m_kW", "PC_kW"), ("r.straw_burial_rate_pct", "M_pct"),
@@ -146,16 +146,10 @@ def shifts(p):
         col = "M_pct" if name == "M" else f"{name}_kW"
         if f"{col}_before" not in p.columns:
             continue
-        b, a = p[f"{col}_before"], p[f"{col}_after"]
-        ok = b.notna() & a.notna()
-        if ok.sum() < 2:
-            continue
-        d = (a[ok] - b[ok]) if unit == "points" else 100.0 * (a[ok] / b[ok] - 1.0)
-        sd = float(d.std(ddof=1))
-        rows[name] = {"unit": unit, "n": int(ok.sum()), "mean": float(d.mean()), "sd": sd,
-                      "se": sd / np.sqrt(ok.sum()),
-                      "p": float(stats.ttest_1samp(d, 0.0).pvalue) if sd > 0 else np.nan,
-                      "lower": int((a[ok] < b[ok]).sum())}
+        s = fieldstats.paired_shift(p[f"{col}_after"], p[f"{col}_before"],
+                                    relative=unit == "%")
+        if s["n"] >= 2:
+            rows[name] = {"unit": unit, **{k: s[k] for k in ("n", "mean", "sd", "se", "p", "lower")}}
     jam = {}
     need = [f"stubbles_{s}_{t}" for s in ("front", "rear") for t in ("before", "after")]
     if all(c in p.columns for c in need) and "PC_kW_after" in p.columns:
@@ -163,7 +157,7 @@ def shifts(p):
         q = p[ok]
         ds = ((q["stubbles_front_after"] + q["stubbles_rear_after"])
               - (q["stubbles_front_before"] + q["stubbles_rear_before"])) / 2.0
-        dpc = 100.0 * (q["PC_kW_after"] / q["PC_kW_before"] - 1.0)
+        dpc = fieldstats.relative_change(q["PC_kW_before"], q["PC_kW_after"])
         if len(q) >= 3 and ds.std() > 0:
             lr = stats.linregress(ds, dpc)
             jam = {"n": int(len(q)), "stubble_shift_mean": float(ds.mean()),

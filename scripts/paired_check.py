@@ -22,7 +22,10 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from scipy import stats
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "lib"))
+
+from paddydem import fieldstats   # noqa: E402
 
 
 def load(folders, factor, response, pair, where=()):
@@ -78,14 +81,9 @@ def paired(d, factor, response, pair, reference, relative=False):
     for lev in wide.columns:
         if lev == reference:
             continue
-        both = wide[[lev, reference]].dropna()
-        x = (100.0 * (both[lev] / both[reference] - 1.0) if relative
-             else both[lev] - both[reference])
-        n = len(x)
-        ci = stats.t.ppf(0.975, n - 1) * x.std() / np.sqrt(n) if n > 1 else float("nan")
-        p = stats.ttest_1samp(x, 0.0).pvalue if n > 1 else float("nan")
-        rows.append({factor: lev, "n": n, "diff_pct" if relative else "diff": x.mean(),
-                     "ci95": ci, "sd": x.std() if n > 1 else float("nan"), "p": p})
+        s = fieldstats.paired_shift(wide[lev], wide[reference], relative=relative)
+        rows.append({factor: lev, "n": s["n"], "diff_pct" if relative else "diff": s["mean"],
+                     "ci95": s["ci95"], "sd": s["sd"], "p": s["p"]})
     return pd.DataFrame(rows)
 
 

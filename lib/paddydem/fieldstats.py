@@ -14,6 +14,8 @@ Contents
 * :func:`straw_burial_rate`, :func:`depth_stability`, :func:`surface_flatness` - GB/T 5668-2017
   indicators as used in seed 001.
 * :func:`relative_change` - percentage change, to check the text's "+80.23 %" and similar.
+* :func:`paired_shift` - the paired shift of a response between two settings of the same runs
+  (seeds or design points): mean, sd, se, 95 % CI, t-test p.
 
 References: Montgomery D C, *Design and Analysis of Experiments* (tensile strength of cotton
 fibre, one-way ANOVA and Fisher LSD example); Piepho H-P (2004) An algorithm for a
@@ -32,7 +34,8 @@ import pandas as pd
 from scipy import stats
 
 __all__ = ["oneway_anova", "lsd_letters", "lsd_from_summary", "letters_from_pairs",
-           "straw_burial_rate", "depth_stability", "surface_flatness", "relative_change"]
+           "straw_burial_rate", "depth_stability", "surface_flatness", "relative_change",
+           "paired_shift"]
 
 _LETTERS = "abcdefghijklmnopqrstuvwxyz"
 
@@ -444,3 +447,35 @@ def relative_change(a, b):
         raise ValueError("a (the reference) must be non-zero")
     r = (b - a) / a * 100.0
     return float(r) if np.ndim(r) == 0 else r
+
+
+def paired_shift(after, before, relative=False):
+    """Paired shift of ``after`` against ``before`` (one pair per seed or design point; pairs
+    with a NaN are left out): a dict with ``n`` (pairs), ``mean`` (after - before, or with
+    ``relative`` in % of before, :func:`relative_change`), ``sd`` (of one pair's shift), ``se``,
+    ``ci95`` (half width, Student t), ``p`` (t-test of a zero mean shift) and ``lower`` (pairs
+    where after < before). sd, se, ci95 and p are NaN with fewer than 2 pairs; p also when
+    every pair shifts alike (no spread).
+
+    >>> s = paired_shift([12.0, 13.0, 13.5], [10.0, 12.0, 11.0])
+    >>> round(s["mean"], 3), round(s["ci95"], 3), round(s["sd"], 3), round(s["p"], 3)
+    (1.833, 1.897, 0.764, 0.053)
+    >>> s = paired_shift([12.0, 13.0, 13.5], [10.0, 12.0, 11.0], relative=True)
+    >>> round(s["mean"], 2), s["lower"]
+    (17.02, 0)
+    """
+    a = np.asarray(after, float)
+    b = np.asarray(before, float)
+    ok = np.isfinite(a) & np.isfinite(b)
+    a, b = a[ok], b[ok]
+    d = relative_change(b, a) if relative else a - b
+    n = int(d.size)
+    out = {"n": n, "mean": float(d.mean()) if n else float("nan"), "sd": float("nan"),
+           "se": float("nan"), "ci95": float("nan"), "p": float("nan"),
+           "lower": int((a < b).sum())}
+    if n > 1:
+        sd = float(d.std(ddof=1))
+        out.update(sd=sd, se=sd / np.sqrt(n), ci95=float(stats.t.ppf(0.975, n - 1) * sd / np.sqrt(n)))
+        if sd > 0:
+            out["p"] = float(stats.ttest_1samp(d, 0.0).pvalue)
+    return out
