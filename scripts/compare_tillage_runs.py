@@ -31,6 +31,7 @@ from scipy import stats   # noqa: E402
 
 from paddydem import fieldstats, tables, tillage_metrics as tm   # noqa: E402
 
+SHAFTS = ("front", "rear")
 POINT = ["p.rear_offset_z", "p.rotation_speed", "p.forward_speed", "p.seed"]
 SHOWN = [("r.power_total_0.9m_kW", "PC_kW"), ("r.straw_burial_rate_pct", "M_pct"),
          ("r.torque_rattle_front", "rattle_front"), ("r.torque_rattle_rear", "rattle_rear"),
@@ -49,29 +50,31 @@ def load(study):
         raise ValueError(f"{f}: no column(s) {', '.join(missing)} (not a tillage study)")
     # studies frozen before the scene recorded the rattle index: read off their stored series
     d = tm.with_rattle_index(d, study)
-    for shaft in ("front", "rear"):
-        d[f"r.stubbles_{shaft}"] = [window_stubbles(Path(study) / "runs" / run, shaft)
-                                    for run in d["description"]]
+    present = [window_stubbles(Path(study) / "runs" / run) for run in d["description"]]
+    for shaft in SHAFTS:
+        d[f"r.stubbles_{shaft}"] = [x[shaft] for x in present]
     return d.set_index("description")
 
 
-def window_stubbles(run_dir, shaft):
-    """Stubbles present in ``shaft``'s torque window (:func:`tillage_metrics.stubbles_present`)
-    from the run's record; NaN without a record, a window or a stubble count (runs without
-    stubble, or a study frozen without its records). A record that is there but unreadable is
-    an error: a comparison should not quietly lose a run."""
+def window_stubbles(run_dir):
+    """{shaft: stubbles present in its torque window} (:func:`tillage_metrics.stubbles_present`)
+    from the run's record, read once; NaN without a record, a window or a stubble count (runs
+    without stubble, or a study frozen without its records). A record that is there but
+    unreadable is an error: a comparison should not quietly lose a run."""
     f = Path(run_dir) / "record.json"
     if not f.is_file():
-        return np.nan
+        return dict.fromkeys(SHAFTS, np.nan)
     try:
         res = json.loads(f.read_text())["results"]
     except (ValueError, KeyError) as exc:
         raise ValueError(f"{f}: unreadable record ({exc})") from None
-    window, n = res.get(f"window_{shaft}_s"), res.get("n_stubble")
-    if not window or not n:
-        return np.nan
+    n = res.get("n_stubble")
     times = [j["t_s"] for j in res.get("stubble_jammed") or []]
-    return tm.stubbles_present(times, n, window)
+    out = {}
+    for shaft in SHAFTS:
+        window = res.get(f"window_{shaft}_s")
+        out[shaft] = tm.stubbles_present(times, n, window) if window and n else np.nan
+    return out
 
 
 def paired(before, after):
@@ -151,7 +154,7 @@ def shifts(p):
         if s["n"] >= 2:
             rows[name] = {"unit": unit, **{k: s[k] for k in ("n", "mean", "sd", "se", "p", "lower")}}
     jam = {}
-    need = [f"stubbles_{s}_{t}" for s in ("front", "rear") for t in ("before", "after")]
+    need = [f"stubbles_{s}_{t}" for s in SHAFTS for t in ("before", "after")]
     if all(c in p.columns for c in need) and "PC_kW_after" in p.columns:
         ok = p[need + ["PC_kW_before", "PC_kW_after"]].notna().all(axis=1)
         q = p[ok]
