@@ -32,9 +32,9 @@ def test_two_steps_on_the_same_packings_without_clumps():
 
 def test_the_soil_step_alone_shifts_pc_by_about_a_per_cent(load_script):
     pc = load_script("paired_check")
-    shift = {}
+    shift, runs = {}, {}
     for resp in ("r.power_total_0.9m_kW", "r.power_rear_0.9m_kW"):
-        d = pc.load([DIR], "p.dt_factor", resp, "p.seed")
+        runs[resp] = d = pc.load([DIR], "p.dt_factor", resp, "p.seed")
         tab = pc.paired(d, "p.dt_factor", resp, "p.seed", 0.15, relative=True).set_index("p.dt_factor")
         shift[resp] = tab.loc[0.3]
         assert shift[resp]["n"] == 8
@@ -43,6 +43,6 @@ def test_the_soil_step_alone_shifts_pc_by_about_a_per_cent(load_script):
     rear = shift["r.power_rear_0.9m_kW"]
     assert rear["diff_pct"] - rear["ci95"] > -5.0
     # the packings' scatter without straw and stubble: ~2 % of PC
-    d = pc.load([DIR], "p.dt_factor", "r.power_total_0.9m_kW", "p.seed")
-    lv = pc.levels(d, "p.dt_factor", "r.power_total_0.9m_kW").set_index("p.dt_factor")
+    lv = pc.levels(runs["r.power_total_0.9m_kW"], "p.dt_factor",
+                   "r.power_total_0.9m_kW").set_index("p.dt_factor")
     assert (lv["sd"] / lv["mean"] < 0.03).all()
