@@ -480,3 +480,44 @@ def test_a_cuttable_stubble_holds_below_its_break_force_and_parts_above(tmp_path
     assert stem_hold["intact"] == stem_hold["n_bonds"] and stem_hold["moved_mm"] < 5.0
     assert stem_part["pulled_intact"] == 0 and stem_part["moved_mm"] > 50.0
     assert stem_part["intact"] == stem_part["n_bonds"] - stem_part["pulled_bonds"]
+
+
+STUBBLE_MASS = """
+from yade import *
+from yade.wrapper import *
+from paddydem.sim import clumps
+res = {}
+for scale in (1.0, 4.0):
+    O.reset()
+    stub = O.materials.append(FrictMat(young=1.76e7, poisson=0.4, density=120, frictionAngle=0.5))
+    rigid = clumps.add_stubble(clumps.stubble_spheres((0.0, 0.0), 0.0), stub, mass_scale=scale)
+    pieces, _ = clumps.add_cuttable_stubble(clumps.stubble_spheres((0.5, 0.0), 0.0), stub,
+                                            mass_scale=scale)
+    O.engines = [ForceResetter(), NewtonIntegrator(damping=0.0, gravity=(0, 0, 0))]
+    O.dt = 1e-4
+    O.forces.setPermF(rigid, Vector3(0.01, 0, 0))      # 10 mN pushes the rigid stubble along x
+    x0 = O.bodies[rigid].state.pos[0]
+    O.run(1000, True)                                  # 0.1 s
+    st = O.bodies[rigid].state
+    res[str(scale)] = {"mass": st.mass, "inertia": list(st.inertia),
+                       "pieces_mass": sum(O.bodies[c].state.mass for c in pieces),
+                       "travel": st.pos[0] - x0}
+json.dump(res, open(OUT, "w"))
+"""
+
+
+def test_stubble_density_scale_scales_its_mass_and_inertia(tmp_path):
+    """stubble_density_scale (clumps.add_stubble / add_cuttable_stubble mass_scale): x4 makes the
+    rigid stubble and the 5 pieces of a cuttable one weigh 4 x the seed root's 3.25 g, with 4 x
+    each principal inertia, and a steady force then accelerates the stubble 4 x less."""
+    res = _yade_script(tmp_path, STUBBLE_MASS, timeout=120)
+    plain, heavy = res["1.0"], res["4.0"]
+    assert plain["mass"] == pytest.approx(3.25e-3, rel=0.01)
+    assert plain["pieces_mass"] == pytest.approx(3.25e-3, rel=0.01)
+    assert heavy["mass"] == pytest.approx(4 * plain["mass"], rel=1e-9)
+    assert heavy["pieces_mass"] == pytest.approx(4 * plain["pieces_mass"], rel=1e-9)
+    for a, b in zip(heavy["inertia"], plain["inertia"]):
+        assert a == pytest.approx(4 * b, rel=1e-9)
+    # F t^2 / (2 m): 10 mN for 0.1 s moves 3.25 g by 15 mm
+    assert plain["travel"] == pytest.approx(0.01 * 0.1 ** 2 / 2 / 3.25e-3, rel=0.02)
+    assert heavy["travel"] == pytest.approx(plain["travel"] / 4, rel=0.02)

@@ -345,14 +345,15 @@ def stubble_spheres(xy, surface_z):
     return [(xy[0] + p[0], xy[1] + p[1], surface_z + p[2], r) for p, r in zip(pts, rad)]
 
 
-def add_stubble(spheres, material, color=(0.2, 0.7, 0.2)):
-    """Append one stubble clump and rescale its mass/inertia to the seed root's mass; id."""
+def add_stubble(spheres, material, color=(0.2, 0.7, 0.2), mass_scale=1.0):
+    """Append one stubble clump and rescale its mass/inertia to the seed root's mass times
+    ``mass_scale`` [-] (mass scaling, the tillage scene's ``stubble_density_scale``); id."""
     from yade import O, utils
     sph = [utils.sphere((x, y, z), r, material=material, color=color) for x, y, z, r in spheres]
     cid, _ = O.bodies.appendClumped(sph, discretization=10)
     b = O.bodies[cid]
-    f = ROOT_MASS / b.state.mass
-    b.state.mass = ROOT_MASS
+    f = ROOT_MASS * mass_scale / b.state.mass
+    b.state.mass = ROOT_MASS * mass_scale
     b.state.inertia = b.state.inertia * f
     return cid
 
@@ -418,10 +419,12 @@ def stubble_bond_pairs(centres, radii, pieces, reach=STUBBLE_BOND_REACH):
     return [(int(i), int(j)) for i, j in zip(*np.nonzero(np.triu(near, 1)))]
 
 
-def add_cuttable_stubble(spheres, material, color=(0.2, 0.7, 0.2), stem_piece_length=0.0):
+def add_cuttable_stubble(spheres, material, color=(0.2, 0.7, 0.2), stem_piece_length=0.0,
+                         mass_scale=1.0):
     """Append one stubble as the pieces of :func:`stubble_pieces` (``stem_piece_length`` [m]
     there), each a rigid clump (a one-member piece a plain sphere), their masses and inertias
-    scaled together to the seed root's mass (as :func:`add_stubble` does); returns (piece body
+    scaled together to the seed root's mass times ``mass_scale`` (as :func:`add_stubble` does);
+    returns (piece body
     ids, the crown's first; bonds [(member id, member id, piece, piece)]), the bonds for
     :func:`bond_stubble_pieces`."""
     from yade import O, utils
@@ -440,7 +443,7 @@ def add_cuttable_stubble(spheres, material, color=(0.2, 0.7, 0.2), stem_piece_le
             cid, mids = O.bodies.appendClumped(spheres_k, discretization=10)
         cids.append(cid)
         member.update(zip(idx.tolist(), mids))
-    f = ROOT_MASS / sum(O.bodies[c].state.mass for c in cids)
+    f = ROOT_MASS * mass_scale / sum(O.bodies[c].state.mass for c in cids)
     for c in cids:
         st = O.bodies[c].state
         st.mass *= f

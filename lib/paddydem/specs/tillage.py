@@ -172,6 +172,11 @@ PARAMS = [
           "(clump_dt_scale 1.0) that straw_young_scale 0.25 buys by softening the contacts. "
           "Masses in the record and straw_*.csv are Table 3's (divided back)",
           "numerical (docs/tillage.md \"Mass-scaled straw\")"),
+    Param("stubble_density_scale", 1.0, "-", 1.0, 100.0, "multiplies the root stubble's mass "
+          "and inertia (mass scaling, as straw_density_scale does for the straw; contact "
+          "stiffness Table 2's; 1 = the seed root's 3.25 g, clumps.ROOT_MASS). Tried with the "
+          "doubled step (clump_dt_scale 1.0) to see whether the step's bias goes with the "
+          "stubble's contacts", "numerical (docs/tillage.md \"Mass-scaled straw\")"),
     Param("straw_inertia_floor", 0.1, "-", 0.0, 1.0, "every principal inertia of a straw clump "
           "raised to >= this fraction of its largest (the spin about the straw's own axis, 100x "
           "less inert, is not energy-stable; 0 = the rigid clump's inertia)",

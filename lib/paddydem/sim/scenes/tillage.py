@@ -236,13 +236,15 @@ def _run_once(params, run_rec, dt_scale=1.0):
     if p["stubble_break_force"] > 0:
         for st in stub_sph:
             cids, bl = clumps.add_cuttable_stubble(
-                st, mat["stubble"], stem_piece_length=p["stubble_stem_piece_length"])
+                st, mat["stubble"], stem_piece_length=p["stubble_stem_piece_length"],
+                mass_scale=p["stubble_density_scale"])
             stub_pieces.append(cids)
             stub_bonds.append(bl)
         stub_ids = [c[0] for c in stub_pieces]
         stub_bodies = [c for cs in stub_pieces for c in cs]
     else:
-        stub_ids = [clumps.add_stubble(st, mat["stubble"]) for st in stub_sph]
+        stub_ids = [clumps.add_stubble(st, mat["stubble"], mass_scale=p["stubble_density_scale"])
+                    for st in stub_sph]
         stub_bodies = list(stub_ids)
     if straw_ids or stub_ids:
         O.dt *= p["clump_dt_scale"]
