@@ -134,6 +134,27 @@ def read_record(run_dir):
         return None
 
 
+def study_records(study_dir):
+    """{run name: record} of every ``runs/<run>/record.json`` under a (frozen) study folder, in
+    name order; a folder with an unreadable record raises (a frozen study is whole).
+
+    >>> import tempfile
+    >>> d = Path(tempfile.mkdtemp())
+    >>> for name, v in (("run02", 2), ("run01", 1)):
+    ...     (d / "runs" / name).mkdir(parents=True)
+    ...     write_json_atomic(d / "runs" / name / RECORD, {"status": "ok", "v": v})
+    >>> [(k, r["v"]) for k, r in study_records(d).items()]
+    [('run01', 1), ('run02', 2)]
+    """
+    out = {}
+    for f in sorted((Path(study_dir) / "runs").glob(f"*/{RECORD}")):
+        rec = read_record(f.parent)
+        if rec is None:
+            raise ValueError(f"{f}: unreadable record")
+        out[f.parent.name] = rec
+    return out
+
+
 def run_status(run_root, description):
     """'ok', 'failed' or 'missing' for one run of a study."""
     rec = read_record(Path(run_root) / description)

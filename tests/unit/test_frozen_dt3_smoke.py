@@ -5,18 +5,18 @@ records (data/tillage/dt3_smoke_2026-12-21/README.md; docs/tillage.md "Mass-scal
 2. The torque does not follow the step: paired against the finest step, both coarser ones read
    within a few per cent and their 95 % CIs hold zero.
 """
-import json
 
 import numpy as np
 from scipy import stats
 
 from paddydem import paths
+from paddydem.records import study_records
 
 DIR = paths.DATA / "tillage" / "dt3_smoke_2026-12-21"
 
 
 def test_three_steps_on_the_same_packings():
-    recs = [json.loads(f.read_text()) for f in (DIR / "runs").glob("*/record.json")]
+    recs = list(study_records(DIR).values())
     assert len(recs) == 36 and all(r["status"] == "ok" for r in recs)
     by_seed = {}
     for r in recs:

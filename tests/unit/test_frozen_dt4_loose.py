@@ -6,18 +6,18 @@ records (data/tillage/dt4_loose_2026-12-21/README.md; docs/tillage.md "Mass-scal
 2. The soil's own step shifts PC by about a per cent, a third of the heavy-straw study's shift
    (whose rear shaft read -8.4 % at this Ln), and the scatter between packings is small.
 """
-import json
 
 import numpy as np
 
 from paddydem import paths
+from paddydem.records import study_records
 
 TIL = paths.DATA / "tillage"
 DIR = TIL / "dt4_loose_2026-12-21"
 
 
 def test_two_steps_on_the_same_packings_without_clumps():
-    recs = [json.loads(f.read_text()) for f in (DIR / "runs").glob("*/record.json")]
+    recs = list(study_records(DIR).values())
     assert len(recs) == 16 and all(r["status"] == "ok" for r in recs)
     by_seed = {}
     for r in recs:

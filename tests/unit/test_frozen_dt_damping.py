@@ -12,13 +12,14 @@ import pytest
 from scipy import stats
 
 from paddydem import paths
+from paddydem.records import study_records
 from paddydem.sim import materials
 
 FROZEN = paths.DATA / "calibration" / "dt_damping_standard_2026-12-21"
 
 
 def records(sub):
-    return [json.loads(p.read_text()) for p in sorted((FROZEN / sub / "runs").glob("*/record.json"))]
+    return list(study_records(FROZEN / sub).values())
 
 
 def normal_mode_factor(e):

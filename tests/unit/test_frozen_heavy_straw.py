@@ -5,19 +5,17 @@
    (same count, same surface mass: the record's masses are Table 3's, the x4 divided back).
 2. The doubled step lowers PC: most runs lower, the mean ratio a few per cent below 1.
 """
-import json
-
 import numpy as np
 
 from paddydem import paths
+from paddydem.records import study_records
 
 TIL = paths.DATA / "tillage"
 POINT = ("rear_offset_z", "rotation_speed", "forward_speed", "seed")
 
 
 def records(study):
-    return {f.parent.name: json.loads(f.read_text())
-            for f in (TIL / study / "runs").glob("*/record.json")}
+    return study_records(TIL / study)
 
 
 def test_mass_scaled_straw_pairs_with_the_jam_study_and_lowers_pc():

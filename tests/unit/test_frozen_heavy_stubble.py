@@ -9,9 +9,8 @@ docs/tillage.md "Mass-scaled straw").
    (same step) the heavier stubble raises PC, mostly through the front shaft, while the rear
    shaft keeps the doubled step's shift against the jam study.
 """
-import json
-
 from paddydem import paths
+from paddydem.records import study_records
 
 TIL = paths.DATA / "tillage"
 STUDY = "heavy_stubble_study_2026-12-21"
@@ -19,8 +18,7 @@ POINT = ("rear_offset_z", "rotation_speed", "forward_speed", "seed")
 
 
 def records(study):
-    return {f.parent.name: json.loads(f.read_text())
-            for f in (TIL / study / "runs").glob("*/record.json")}
+    return study_records(TIL / study)
 
 
 def test_mass_scaled_stubble_runs_pair_with_the_heavy_straw_and_jam_studies():

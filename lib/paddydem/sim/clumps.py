@@ -424,9 +424,8 @@ def add_cuttable_stubble(spheres, material, color=(0.2, 0.7, 0.2), stem_piece_le
     """Append one stubble as the pieces of :func:`stubble_pieces` (``stem_piece_length`` [m]
     there), each a rigid clump (a one-member piece a plain sphere), their masses and inertias
     scaled together to the seed root's mass times ``mass_scale`` (as :func:`add_stubble` does);
-    returns (piece body
-    ids, the crown's first; bonds [(member id, member id, piece, piece)]), the bonds for
-    :func:`bond_stubble_pieces`."""
+    returns (piece body ids, the crown's first; bonds [(member id, member id, piece, piece)]),
+    the bonds for :func:`bond_stubble_pieces`."""
     from yade import O, utils
     sph = np.asarray(spheres, float)
     rel = sph[:, :3] - np.array([sph[0, 0], sph[0, 1], 0.0])     # member 0 is on the stem axis
