@@ -8,6 +8,8 @@ Run the scene with ``contact_trace`` > 0 (a torque share [N m]; ``probes.Contact
 * the rattle index over its window, and the dominant period of the torque's fluctuation in
   steps (the peak of the spectrum of its first difference): 2 steps is the integrator's own
   limit, i.e. a contact too stiff for the time step; tens of steps a physical vibration;
+* the logged contacts' mean torque share over the window by body kind (soil, straw, stubble): a
+  lower bound of what each kind carries of the shaft's mean torque;
 * the bodies whose contacts carry the largest torque shares, with their kind, how many steps
   they were logged in, the largest share, normal force and overlap, and the facets they touched
   (this shaft / other shafts / frame), in that order: a body counted against two parts of one
@@ -81,6 +83,23 @@ def body_table(trace, shaft, top):
     return out.sort_values("max_share_Nm", ascending=False).head(top)
 
 
+def kind_torque(trace, shaft, window, dt):
+    """{body kind: mean torque share [N m]} of one shaft's logged contacts over ``window`` [s]:
+    each kind's shares summed over the window's steps, divided by its number of steps
+    (``window`` length / ``dt``). A lower bound of what each kind carries of the shaft's mean
+    torque: only facets above the trace threshold are logged. Negative = resisting the drive.
+
+    >>> tr = pd.DataFrame({"shaft": ["front"] * 3 + ["rear"], "t_s": [0.1, 0.2, 0.9, 0.2],
+    ...                    "body_kind": ["stubble", "stubble", "stubble", "soil_plough"],
+    ...                    "torque_share_Nm": [-30.0, -10.0, -99.0, -5.0]})
+    >>> kind_torque(tr, "front", (0.0, 0.5), 0.01)
+    {'stubble': -0.8}
+    """
+    d = trace[(trace["shaft"] == shaft) & (trace["t_s"] >= window[0]) & (trace["t_s"] <= window[1])]
+    n_steps = (window[1] - window[0]) / dt
+    return {k: float(v) / n_steps for k, v in d.groupby("body_kind")["torque_share_Nm"].sum().items()}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("run_dir")
@@ -112,6 +131,9 @@ def main(argv=None):
         print(f"\n## {shaft}: window {window[0]:.3f}-{window[1]:.3f} s, mean drive torque "
               f"{torque:.1f} N m, rattle index {idx:.2f}, dominant period "
               f"{per if per is None else round(per, 1)} steps")
+        kinds = kind_torque(trace, shaft, window, dt)
+        print("logged contacts' mean torque share over the window by body kind [N m]: "
+              + (", ".join(f"{k} {v:.2f}" for k, v in sorted(kinds.items())) or "none"))
         bt = body_table(trace, shaft, a.top)
         with pd.option_context("display.width", 250, "display.max_columns", 30):
             print(bt.to_string(float_format=lambda v: f"{v:.4g}"))
