@@ -18,7 +18,6 @@ lacks a run of BEFORE it is listed as missing (a study still running). Writes th
 as CSV with ``--csv`` (refused if the file exists).
 """
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -29,7 +28,7 @@ import pandas as pd   # noqa: E402
 
 from scipy import stats   # noqa: E402
 
-from paddydem import fieldstats, tables, tillage_metrics as tm   # noqa: E402
+from paddydem import fieldstats, records, tables, tillage_metrics as tm   # noqa: E402
 
 SHAFTS = ("front", "rear")
 POINT = ["p.rear_offset_z", "p.rotation_speed", "p.forward_speed", "p.seed"]
@@ -50,24 +49,25 @@ def load(study):
         raise ValueError(f"{f}: no column(s) {', '.join(missing)} (not a tillage study)")
     # studies frozen before the scene recorded the rattle index: read off their stored series
     d = tm.with_rattle_index(d, study)
-    present = [window_stubbles(Path(study) / "runs" / run) for run in d["description"]]
+    recs = records.study_records(study)      # each run's record read once, for both shafts
+    present = [window_stubbles(recs.get(run), Path(study) / "runs" / run)
+               for run in d["description"]]
     for shaft in SHAFTS:
         d[f"r.stubbles_{shaft}"] = [x[shaft] for x in present]
     return d.set_index("description")
 
 
-def window_stubbles(run_dir):
+def window_stubbles(record, run_dir):
     """{shaft: stubbles present in its torque window} (:func:`tillage_metrics.stubbles_present`)
-    from the run's record, read once; NaN without a record, a window or a stubble count (runs
-    without stubble, or a study frozen without its records). A record that is there but
-    unreadable is an error: a comparison should not quietly lose a run."""
-    f = Path(run_dir) / "record.json"
-    if not f.is_file():
+    from the run's ``record`` (:func:`records.study_records`: an unreadable one is an error
+    there, so a comparison does not quietly lose a run); NaN without a record, a window or a
+    stubble count (runs without stubble, or a study frozen without its records). ``run_dir``
+    names the run in the error for a record without results."""
+    if record is None:
         return dict.fromkeys(SHAFTS, np.nan)
-    try:
-        res = json.loads(f.read_text())["results"]
-    except (ValueError, KeyError) as exc:
-        raise ValueError(f"{f}: unreadable record ({exc})") from None
+    if "results" not in record:
+        raise ValueError(f"{Path(run_dir) / 'record.json'}: unreadable record (no 'results')")
+    res = record["results"]
     n = res.get("n_stubble")
     times = [j["t_s"] for j in res.get("stubble_jammed") or []]
     out = {}
