@@ -167,8 +167,12 @@ def test_straw_below_surface_is_buried_and_on_top_is_not(tmp_path):
 
 def test_torque_rises_with_working_depth(tmp_path):
     # a 1.0 m bin (the smoke preset is 0.6 m) leaves a measured zone (x 0.05-0.43 m) for depth
-    rows = [{"description": "smoke_d12", "profile": "smoke", "depth": 0.12, "seed": 1, "length": 1.0},
-            {"description": "smoke_d21", "profile": "smoke", "depth": 0.21, "seed": 1, "length": 1.0}]
+    # torque_split_period: the torque split by the kind of soil that exerts it, sampled at the
+    # torque probe's steps (probe_period 5)
+    rows = [{"description": "smoke_d12", "profile": "smoke", "depth": 0.12, "seed": 1, "length": 1.0,
+             "torque_split_period": 5},
+            {"description": "smoke_d21", "profile": "smoke", "depth": 0.21, "seed": 1, "length": 1.0,
+             "torque_split_period": 5}]
     shallow, deep = [r["results"] for r in run_scene(tmp_path, rows)]
     print("torque front: 0.12 m", shallow["torque_front_Nm"], "0.21 m", deep["torque_front_Nm"],
           "soil escaped:", shallow.get("soil_escaped"), deep.get("soil_escaped"))
@@ -189,6 +193,20 @@ def test_torque_rises_with_working_depth(tmp_path):
     assert shallow["tillage_depth_loosened_mm"] >= 120 - 20
     assert deep["tillage_depth_loosened_mm"] >= 210 - 20
     assert deep["tillage_depth_loosened_mm"] > shallow["tillage_depth_loosened_mm"] + 30
+    # probes.TorqueByKind: the kinds add up to the shaft's torque (same samples; up to the
+    # rolling couples), and the plow pan (below 120 mm) carries torque only when the blades
+    # reach into it
+    for r in (shallow, deep):
+        kinds = {k: v for k, v in r.items() if k.startswith("torque_front_") and k.endswith("_Nm")
+                 and k != "torque_front_Nm"}
+        print("torque by kind [N m]:", kinds, "of", r["torque_front_Nm"])
+        assert set(kinds) == {f"torque_front_{k}_Nm" for k in
+                              ("soil_plough", "soil_pan", "straw", "stubble", "other")}
+        assert abs(sum(kinds.values()) - r["torque_front_Nm"]) <= 0.01 * r["torque_front_Nm"]
+        for k in ("straw", "stubble", "other"):         # none in the smoke bin
+            assert kinds[f"torque_front_{k}_Nm"] == 0.0
+    assert deep["torque_front_soil_pan_Nm"] > 0.1 * deep["torque_front_Nm"]
+    assert abs(shallow["torque_front_soil_pan_Nm"]) < 0.05 * shallow["torque_front_Nm"]
 
 
 CANTILEVER = """

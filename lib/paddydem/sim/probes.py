@@ -6,6 +6,8 @@
   written at the end (no I/O in the loop).
 * :class:`ContactTrace` (a diagnostic, off by default) logs every step the contacts that carry
   a large share of a shaft's torque.
+* :class:`TorqueByKind` (a diagnostic, off by default) splits each shaft's torque by the kind
+  of body that exerts it.
 * :class:`StubbleJam` takes a stubble wedged between the blades out of the run.
 * :func:`soil_state`, :func:`straw_state` read positions/radii/masses once (before and after).
 * :func:`snapshot` draws a PNG (side and top views) with straw buried / not buried coloured.
@@ -63,6 +65,83 @@ class Probes:
             fh.write("t_s,stubble_id,x_m,y_m,z_m\n")
             for row in self.traj:
                 fh.write("%.5f,%d,%.6f,%.6f,%.6f\n" % row)
+
+
+def facet_contact_shares(facet, centre):
+    """[(body id, body, interaction, torque share [N m])] of the real contacts of ``facet`` with
+    spheres: each contact's share of the torque about +y through ``centre`` (x, z [m]) of its
+    force on the facet, (contact point - centre) x force. A contact's rolling couple (mu_r
+    |F_n| R, < 0.1 N m) is left out."""
+    from yade import O
+    out = []
+    for j in O.interactions.withBody(facet):
+        if not j.isReal:
+            continue
+        body = j.id2 if j.id1 == facet else j.id1
+        b = O.bodies[body]
+        if b.shape.__class__.__name__ != "Sphere":
+            continue
+        Fc = j.phys.normalForce + j.phys.shearForce
+        Ff = -Fc if j.id1 == facet else Fc          # force on the facet (id1 gets -F)
+        cp = j.geom.contactPoint
+        out.append((body, b, j, (cp[2] - centre[2]) * Ff[0] - (cp[0] - centre[0]) * Ff[2]))
+    return out
+
+
+class TorqueByKind:
+    """Every ``period`` steps, each shaft's torque about its axis split by the kind of body that
+    exerts it (the body's material name: soil_plough, soil_pan, straw, stubble, ...; results
+    ``torque_<shaft>_<kind>_Nm`` over the shaft's steady window, series torque_by_kind.csv;
+    parameter ``torque_split_period``). A diagnostic: it says which bodies carry a change of
+    power (a time step, a mass scale or a mechanism switched on), where the contact trace
+    names single contacts above a threshold.
+
+    The kinds' shares of a sample add up to ``utils.sumTorques`` over the shaft's facets up to
+    the contacts' rolling couples and the facets' move within the step (1e-3 of the torque,
+    tests/scenes/test_tillage.py). Cost: every contact of every shaft facet, in Python, once a
+    sample (~2-5 ms for two shafts in the standard scene: ~3 % of the run at period 10)."""
+
+    def __init__(self, tiller, kinds):
+        self.tiller = tiller
+        self.kinds = dict(kinds)            # material id -> name
+        # a body of a material not in ``kinds`` counts as "other" (0 when every kind is named)
+        self.names = sorted(set(self.kinds.values())) + ["other"]
+        self.t = []
+        self.samples = [[] for _ in tiller.shafts]    # per shaft: per sample, one value per name
+        self.cost = 0.0
+
+    def __call__(self):
+        from yade import O
+        c0 = time.time()
+        tt = O.time + O.dt - self.tiller.t0
+        self.t.append(tt)
+        col = {m: self.names.index(n) for m, n in self.kinds.items()}
+        other = len(self.names) - 1
+        for k, s in enumerate(self.tiller.shafts):
+            if s.lifted:
+                self.samples[k].append([float("nan")] * len(self.names))
+                continue
+            c = s.centre(tt)
+            acc = [0.0] * len(self.names)
+            for f in s.ids:
+                for _, b, _, sh in facet_contact_shares(f, c):
+                    acc[col.get(b.material.id, other)] += sh
+            self.samples[k].append(acc)
+        self.cost += time.time() - c0
+
+    def series(self, k):
+        """{kind: array of shaft k's torque shares [N m]} over the samples (times: ``t``)."""
+        a = np.array(self.samples[k], dtype=float).reshape(len(self.t), len(self.names))
+        return {n: a[:, i] for i, n in enumerate(self.names)}
+
+    def write(self, path, shaft_names):
+        with open(path, "w") as fh:
+            fh.write("t_s," + ",".join(f"torque_{s}_{n}_Nm" for s in shaft_names
+                                       for n in self.names) + "\n")
+            for i, t in enumerate(self.t):
+                fh.write(f"{t:.6f}," + ",".join(f"{self.samples[k][i][j]:.6g}"
+                                                for k in range(len(shaft_names))
+                                                for j in range(len(self.names))) + "\n")
 
 
 class ContactTrace:
@@ -136,17 +215,7 @@ class ContactTrace:
                 share = T[1] + (r[2] - c[2]) * F[0] - (r[0] - c[0]) * F[2]
                 if abs(share) < self.threshold:
                     continue
-                for j in O.interactions.withBody(f):
-                    if not j.isReal:
-                        continue
-                    body = j.id2 if j.id1 == f else j.id1
-                    b = O.bodies[body]
-                    if b.shape.__class__.__name__ != "Sphere":
-                        continue
-                    Fc = j.phys.normalForce + j.phys.shearForce
-                    Ff = -Fc if j.id1 == f else Fc          # force on the facet (id1 gets -F)
-                    cp = j.geom.contactPoint
-                    sh = (cp[2] - c[2]) * Ff[0] - (cp[0] - c[0]) * Ff[2]
+                for body, b, j, sh in facet_contact_shares(f, c):
                     this, other, frame = self._facet_counts(body, k)
                     p = b.state.pos
                     self.rows.append((tt, O.iter, s.name, f, self.part_of.get(f, "?"), body,

@@ -255,6 +255,11 @@ PARAMS = [
           "contacts of each facet whose share of its shaft's torque exceeds this "
           "(contact_trace.csv, probes.ContactTrace); 0 = off", "numerical (torque rattle, "
           "docs/tillage.md)"),
+    Param("torque_split_period", 0, "-", 0, 1000, "diagnostic: every this many steps, split "
+          "each shaft's torque by the kind of body that exerts it (soil_plough, soil_pan, straw, "
+          "stubble, ...: results torque_<shaft>_<kind>_Nm over the shaft's steady window, "
+          "torque_by_kind.csv; probes.TorqueByKind); 0 = off", "numerical (which bodies carry a "
+          "change of power; docs/tillage.md)", kind="int"),
     Param("traj_period", 0.01, "s", 0.001, 1.0, "interval of stubble trajectory samples",
           "numerical"),
     Param("grid_cell", 0.02, "m", 0.005, 0.2, "cell of the surface-height grid (flatness, burial)",

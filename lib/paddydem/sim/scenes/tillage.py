@@ -309,6 +309,15 @@ def _run_once(params, run_rec, dt_scale=1.0):
         O.engines = O.engines + [PyRunner(command="_paddydem_trace()", iterPeriod=1, dead=True,
                                           label="contact_trace")]
         trace_runner = O.engines[-1]
+    split = None
+    if p["torque_split_period"] > 0:
+        split = probes.TorqueByKind(til, {v_: k_ for k_, v_ in mat.items()
+                                          if k_ not in ("steel", "side_wall")})
+        builtins._paddydem_split = split
+        O.engines = O.engines + [PyRunner(command="_paddydem_split()",
+                                          iterPeriod=p["torque_split_period"], dead=True,
+                                          label="torque_split")]
+        split_runner = O.engines[-1]
     if p["vtk_period"] > 0:
         import os
         os.makedirs(run_rec.path("vtk"), exist_ok=True)
@@ -367,6 +376,8 @@ def _run_once(params, run_rec, dt_scale=1.0):
     probe_runner.dead = False
     if trace is not None:
         trace_runner.dead = False
+    if split is not None:
+        split_runner.dead = False
     if jam is not None:
         jam_runner.dead = False
     t_run0 = time.time()
@@ -399,6 +410,8 @@ def _run_once(params, run_rec, dt_scale=1.0):
     if trace is not None:
         trace_runner.dead = True
         trace.write(run_rec.path("contact_trace.csv"))
+    if split is not None:
+        split_runner.dead = True
     O.run(n_settle, True)
     probes.check_finite(soil["ids"])
 
@@ -424,6 +437,7 @@ def _run_once(params, run_rec, dt_scale=1.0):
            "straw_hinges_initial": hinges0,
            "wall_tillage_s": wall_run, "probe_cost_s": prb.cost,
            "contact_trace_cost_s": trace.cost if trace is not None else 0.0,
+           "torque_split_cost_s": split.cost if split is not None else 0.0,
            "stubble_jam_cost_s": jam.cost if jam is not None else 0.0,
            "particle_steps_per_s": n_bodies_dyn * n_steps / max(wall_run, 1e-9),
            "n_spheres": n_spheres, "clumps_escaped": escaped, "soil_escaped": soil_out,
@@ -443,6 +457,8 @@ def _run_once(params, run_rec, dt_scale=1.0):
     # torque and power
     names_sh = [s.name for s in til.shafts]
     prb.write(run_rec.path("torque.csv"), run_rec.path("stubble_traj.csv"), names_sh)
+    if split is not None:
+        split.write(run_rec.path("torque_by_kind.csv"), names_sh)
     P_tot, P_full = 0.0, 0.0
     n_full = len(lay.blades())
     for k, s in enumerate(til.shafts):
@@ -458,6 +474,11 @@ def _run_once(params, run_rec, dt_scale=1.0):
         res[f"power_{s.name}_0.9m_kW"] = Pf / 1000.0
         P_tot += P
         P_full += Pf
+        if split is not None:
+            # the drive torque each kind of body asks of the shaft over the same window (the
+            # kinds add up to torque_<shaft>_Nm up to the rolling couples and the sampling)
+            for kind, x in split.series(k).items():
+                res[f"torque_{s.name}_{kind}_Nm"] = tm.mean_power(split.t, x, omega, windows[k])[0]
     res["rattling_shafts"] = [s.name for s in til.shafts
                               if res[f"torque_rattle_{s.name}"] > tm.RATTLE_LIMIT]
     if res["rattling_shafts"]:
