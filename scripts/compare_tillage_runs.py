@@ -13,7 +13,9 @@ runs at the design centre (the replicates) the mean and sd of PC and M in both s
 pure error each study's ANOVA rests on. Then the paired shifts (``shifts``): PC, each shaft's
 power [% of BEFORE] and M [points] as mean, sd, se, paired-t p and runs lower, and the PC
 shift regressed on the shift of stubbles present in the windows, so a change that makes the
-jam guard take stubbles out earlier is told from one that moves the soil's load. Where AFTER
+jam guard take stubbles out earlier is told from one that moves the soil's load. Where both
+studies recorded each shaft's torque by the kind of body (``torque_split_period``), the shift of
+each kind's share (``kind_shifts``): which bodies carry the change. Where AFTER
 lacks a run of BEFORE it is listed as missing (a study still running). Writes the paired table
 as CSV with ``--csv`` (refused if the file exists).
 """
@@ -169,6 +171,49 @@ def shifts(p):
     return pd.DataFrame.from_dict(rows, orient="index"), jam
 
 
+def kind_shifts(before, after):
+    """Each shaft's torque change AFTER against BEFORE split by the kind of body that carries it
+    (the runs' ``r.torque_<shaft>_<kind>_Nm``, recorded with ``torque_split_period`` > 0,
+    :class:`paddydem.sim.probes.TorqueByKind`), over the runs both studies have with the split:
+    a DataFrame with one row per shaft and kind, columns ``n`` (pairs), ``before_Nm`` (mean of
+    BEFORE [N m]), ``shift_Nm`` (mean of after - before [N m]), ``se_Nm``, ``p`` (paired t) and
+    ``pct_of_shaft`` (the shift in % of the shaft's mean BEFORE torque: the kinds' entries add
+    up to the shaft's own shift, up to the rolling couples). Empty when either study has no
+    split.
+
+    >>> idx = pd.Index(["run07", "run08"], name="description")
+    >>> b = pd.DataFrame({"r.torque_rear_Nm": [30.0, 40.0], "r.torque_rear_soil_plough_Nm": [25.0, 33.0],
+    ...                   "r.torque_rear_straw_Nm": [5.0, 7.0]}, index=idx)
+    >>> a = pd.DataFrame({"r.torque_rear_Nm": [28.0, 37.0], "r.torque_rear_soil_plough_Nm": [24.5, 32.0],
+    ...                   "r.torque_rear_straw_Nm": [3.5, 5.0]}, index=idx)
+    >>> k = kind_shifts(b, a)
+    >>> [(r.kind, round(r.shift_Nm, 2), round(r.pct_of_shaft, 2)) for r in k.itertuples()]
+    [('soil_plough', -0.75, -2.14), ('straw', -1.75, -5.0)]
+    """
+    rows = []
+    common = before.index.intersection(after.index)
+    for shaft in SHAFTS:
+        total = f"r.torque_{shaft}_Nm"
+        pre = f"r.torque_{shaft}_"
+        kinds = [c[len(pre):-3] for c in before.columns
+                 if c.startswith(pre) and c.endswith("_Nm") and c != total and c in after.columns]
+        if not kinds or total not in before.columns:
+            continue
+        ok = [r for r in common if np.isfinite(float(before.loc[r, total]))
+              and all(np.isfinite(float(x)) for x in (before.loc[r, [pre + k + "_Nm" for k in kinds]].tolist()
+                                                      + after.loc[r, [pre + k + "_Nm" for k in kinds]].tolist()))]
+        if not ok:
+            continue
+        ref = float(before.loc[ok, total].mean())
+        for kind in kinds:
+            col = pre + kind + "_Nm"
+            s = fieldstats.paired_shift(after.loc[ok, col], before.loc[ok, col])
+            rows.append({"shaft": shaft, "kind": kind, "n": s["n"],
+                         "before_Nm": float(before.loc[ok, col].mean()), "shift_Nm": s["mean"],
+                         "se_Nm": s["se"], "p": s["p"], "pct_of_shaft": 100.0 * s["mean"] / ref})
+    return pd.DataFrame(rows)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("before")
@@ -176,7 +221,8 @@ def main(argv=None):
     ap.add_argument("--csv", default=None)
     a = ap.parse_args(argv)
     try:
-        p = paired(load(a.before), load(a.after))
+        before, after = load(a.before), load(a.after)
+        p = paired(before, after)
     except (FileNotFoundError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -200,6 +246,11 @@ def main(argv=None):
               f"{jam['stubble_shift_mean']:+.2f} stubbles on average): "
               f"{jam['slope']:+.2f} +- {jam['slope_se']:.2f} % per stubble; at equal stubbles "
               f"{jam['intercept']:+.2f} +- {jam['intercept_se']:.2f} % (se)")
+    kinds = kind_shifts(before, after)
+    if len(kinds):
+        print("\neach shaft's torque shift by the kind of body that carries it (runs with "
+              "torque_split_period; N m, and % of the shaft's torque before):")
+        print(kinds.to_string(index=False, float_format=lambda v: f"{v:.3g}"))
     if a.csv:
         if Path(a.csv).exists():
             print(f"error: {a.csv} exists (nothing is overwritten)", file=sys.stderr)
