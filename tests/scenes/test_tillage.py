@@ -362,6 +362,61 @@ def test_a_stubble_squeezed_between_tiller_facets_is_taken_out(tmp_path):
     assert 0.035 <= ev["t_s"] <= 0.038
 
 
+STUBBLE_WEDGE = """
+from yade import *
+from yade.wrapper import *
+from types import SimpleNamespace
+from paddydem.sim import blades, clumps, probes
+out = {}
+for case in ("two_blades", "one_blade"):
+    O.reset()
+    stub_mat = O.materials.append(FrictMat(young=1.6e7, poisson=0.3, density=120, frictionAngle=0.5))
+    steel = O.materials.append(FrictMat(young=2e11, poisson=0.3, density=7865, frictionAngle=0.3))
+    cid = clumps.add_stubble(clumps.stubble_spheres((0.0, 0.0), 0.2), stub_mat)
+    def plate(x):
+        return utils.facet([(x, -0.5, -0.5), (x, 0.5, -0.5), (x, 0.0, 1.0)], material=steel, fixed=True)
+    # the vise of the overlap test, its jaws two blades of one shaft; or one blade pushing alone
+    left = O.bodies.append(plate(-0.06))
+    right = O.bodies.append(plate(0.06)) if case == "two_blades" else None
+    ids = [left] + ([right] if right is not None else [])
+    til = blades.Tiller()
+    til.shafts.append(SimpleNamespace(name="front", ids=ids, blade_ids=[[i] for i in ids], lifted=False))
+    stubs = [cid]
+    # the overlap rule at a full radius (not reached here): only the wedge can take it out
+    jam = probes.StubbleJam(til, stubs, 1.0, echo=lambda *a: None, wedge_time=0.002)
+    import builtins; builtins.jam = jam
+    eng = [TranslationEngine(translationAxis=(1, 0, 0), velocity=0.5, ids=[left])]
+    if right is not None:
+        eng.append(TranslationEngine(translationAxis=(-1, 0, 0), velocity=0.5, ids=[right]))
+    O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()]),
+                 InteractionLoop([Ig2_Facet_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys()],
+                                 [Law2_ScGeom_FrictPhys_CundallStrack()])] + eng + [
+                 NewtonIntegrator(damping=0.0, gravity=(0, 0, 0)),
+                 PyRunner(command="jam()", iterPeriod=5)]
+    O.dt = 1e-5
+    O.run(6000, True)                       # t = 0.06 s
+    out[case] = {"alive": O.bodies[cid] is not None, "events": jam.events,
+                 "longest": {str(k): v for k, v in jam.longest_wedge.items()}}
+json.dump(out, open(OUT, "w"))
+"""
+
+
+def test_a_stubble_wedged_between_two_blades_is_taken_out_after_the_wedge_time(tmp_path):
+    """The wedge rule (probes.StubbleJam, ``stubble_wedge_time``): the vise's jaws as two blades
+    of one shaft close on the stubble at 30 ms; with the overlap rule at a full radius (never
+    reached) it is taken out 2 ms later as wedged, its overlap still under half a radius. One
+    blade pushing it alone never wedges it."""
+    res = _yade_script(tmp_path, STUBBLE_WEDGE, timeout=120)
+    two, one = res["two_blades"], res["one_blade"]
+    assert not two["alive"] and len(two["events"]) == 1
+    ev = two["events"][0]
+    print(ev)
+    assert ev["rule"] == "wedged" and ev["against"] == "front"
+    assert 0.002 <= ev["wedged_s"] <= 0.0022
+    assert 0.030 <= ev["t_s"] <= 0.034 and ev["overlap_mm"] < 3.0
+    assert one["alive"] and one["events"] == [] and one["longest"] == {}
+
+
 TRACE_SUMS = """
 from yade import *
 from yade.wrapper import *

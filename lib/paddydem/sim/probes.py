@@ -274,14 +274,27 @@ class StubbleJam:
     contact of the stubble on steel needs ~300 N (9,000 g on the 3.25 g clump) for half a
     radius, so no stubble that is only struck gets there.
 
+    ``wedge_time`` [s] > 0 (``stubble_wedge_time``) takes out, too, a stubble that touches two
+    parts of the tiller at once (two blades, a blade and the tube, or a shaft and the frame)
+    without a break for that long: wedged, whatever its overlap. Unlike the overlap, which a
+    heavier clump or a longer time step reaches sooner, the time a stubble stays wedged does
+    not depend on the integrator. Traced (data/tillage/step_mass_ab_2026-12-21/): a wedged
+    stubble asks up to 190 N m of the shaft for 0.05-0.2 s before its overlap reaches half a
+    radius. ``overlap_frac`` 0 leaves the overlap rule off. Every call also keeps each
+    stubble's longest wedge so far (``longest_wedge``: id -> s), with or without the rule.
+
     ``stubble_ids``: the stubble bodies (a cuttable stubble's pieces each); a removed body
     leaves this list, and ``tracked`` (the trajectory probe's list) if it is there. The tiller's
     facets are read once, here: build the tiller (frame included) first."""
 
-    def __init__(self, tiller, stubble_ids, overlap_frac, reach=None, echo=print, tracked=None):
+    def __init__(self, tiller, stubble_ids, overlap_frac, reach=None, echo=print, tracked=None,
+                 wedge_time=0.0):
         self.tiller, self.ids = tiller, stubble_ids      # the scene's list: removed in place
         self.tracked = tracked if tracked is not None else []
         self.overlap_frac = float(overlap_frac)
+        self.wedge_time = float(wedge_time)
+        self.wedged_since = {}              # stubble id -> time its current wedge began [s]
+        self.longest_wedge = {}             # stubble id -> its longest wedge so far [s]
         # only clumps whose centre is within `reach` [m] of a shaft axis are opened (a jam
         # needs the blades; most of the time the stubbles lie in the soil far from them)
         self.reach = reach
@@ -290,6 +303,14 @@ class StubbleJam:
         self.cost = 0.0
         # the tiller's facets, once: a lifted shaft keeps its facets (they move out of the soil)
         self.facets = frozenset(tiller.all_ids())
+        # facet id -> the part it belongs to: (shaft, blade k), (shaft, "tube") or ("frame",)
+        self.part_of = {f: ("frame",) for f in tiller.frame_ids}
+        for s in tiller.shafts:
+            for f in s.ids:
+                self.part_of[f] = (s.name, "tube")
+            for k, bids in enumerate(s.blade_ids):
+                for f in bids:
+                    self.part_of[f] = (s.name, k)
 
     def __call__(self):
         from yade import O
@@ -302,18 +323,54 @@ class StubbleJam:
                     if any(math.hypot(O.bodies[cid].state.pos[0] - c[0],
                                       O.bodies[cid].state.pos[2] - c[2]) < self.reach
                            for c in centres)]
-        for cid, m, f, ov in jammed_members(near, self.facets, self.overlap_frac):
+        out = {}
+        if self.overlap_frac > 0:
+            for cid, m, f, ov in jammed_members(near, self.facets, self.overlap_frac):
+                out[cid] = (f, ov, "overlap")
+        for cid in near:
+            parts = self._parts_touched(cid)
+            if len(parts) < 2:
+                self.wedged_since.pop(cid, None)
+                continue
+            t0 = self.wedged_since.setdefault(cid, tt)
+            self.longest_wedge[cid] = max(self.longest_wedge.get(cid, 0.0), tt - t0)
+            if self.wedge_time > 0 and tt - t0 >= self.wedge_time and cid not in out:
+                f, ov = max(parts.values(), key=lambda fo: fo[1])     # its deepest contact
+                out[cid] = (f, ov, "wedged")
+        for cid, (f, ov, rule) in out.items():
             pos = O.bodies[cid].state.pos
             part = next((s.name for s in self.tiller.shafts if f in s.ids), "frame")
+            wedged = self.longest_wedge.get(cid, 0.0)
             self.events.append({"t_s": tt, "stubble": cid, "x_m": pos[0], "z_m": pos[2],
-                                "overlap_mm": 1e3 * ov, "against": part})
+                                "overlap_mm": 1e3 * ov, "against": part, "rule": rule,
+                                "wedged_s": wedged})
+            how = (f"a member {1e3 * ov:.1f} mm into a facet" if rule == "overlap" else
+                   f"wedged between two tiller parts for {1e3 * wedged:.0f} ms")
             self.echo(f"[tillage] t={tt:.3f} s: stubble {cid} jammed against the {part} "
-                      f"(a member {1e3 * ov:.1f} mm into a facet); taken out of the run")
+                      f"({how}); taken out of the run")
             O.bodies.erase(cid, True)
             self.ids.remove(cid)
+            self.wedged_since.pop(cid, None)
             if cid in self.tracked and self.tracked is not self.ids:
                 self.tracked.remove(cid)
         self.cost += time.time() - c0
+
+    def _parts_touched(self, cid):
+        """{part: (a facet of it, the deepest overlap on it [m])} of the tiller parts the
+        stubble body ``cid`` (a clump's members, or a one-sphere piece) touches now."""
+        from yade import O
+        c = O.bodies[cid]
+        parts = {}
+        for m in (c.shape.members.keys() if c.isClump else [cid]):
+            for j in O.interactions.withBody(m):
+                if not j.isReal:
+                    continue
+                other = j.id2 if j.id1 == m else j.id1
+                part = self.part_of.get(other)
+                if part is not None and (part not in parts or
+                                         j.geom.penetrationDepth > parts[part][1]):
+                    parts[part] = (other, j.geom.penetrationDepth)
+        return parts
 
 
 def soil_state(ids):

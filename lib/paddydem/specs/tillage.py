@@ -200,6 +200,13 @@ PARAMS = [
           "it vibrates at the integrator's limit and the shaft torque rattles) and is taken out of the run (results stubble_jammed); 0 = "
           "never (the studies frozen before 2026-12-18)", "numerical (traced: docs/tillage.md "
           "\"Torque rattle\"; ~300 N on the 3.25 g clump for half a radius)"),
+    Param("stubble_wedge_time", 0.0, "s", 0.0, 1.0, "a stubble touching two parts of the "
+          "tiller at once (two blades, a blade and the tube, a shaft and the frame) without a "
+          "break for this long is wedged and taken out of the run (results stubble_jammed, rule "
+          "'wedged'), whatever its overlap: a rule that, unlike stubble_jam_overlap, does not "
+          "depend on the time step or the clump's mass; 0 = off (the studies frozen before "
+          "2026-12-21 f)", "numerical (traced: a wedged stubble asks up to 190 N m of a shaft "
+          "for 0.05-0.2 s; data/tillage/step_mass_ab_2026-12-21/)"),
     # --- mechanisms (zero = plain model) ---
     Param("blade_adhesion", 0.0, "J/m2", 0.0, 100.0, "soil-steel surface energy (JKR-equivalent, "
           "DMT gamma = 3/8 of it)", "mechanism switch; seed 001 gives none", mechanism=True),

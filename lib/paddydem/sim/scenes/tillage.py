@@ -291,13 +291,13 @@ def _run_once(params, run_rec, dt_scale=1.0):
                            label="probes")] + extra)
     probe_runner = O.engines[-1 - len(extra)]
     jam = None
-    if p["stubble_jam_overlap"] > 0 and stub_ids:
+    if (p["stubble_jam_overlap"] > 0 or p["stubble_wedge_time"] > 0) and stub_ids:
         # the lists are shared: a jammed stubble body leaves stub_bodies, and stub_ids (the
         # trajectory probe's list) if it is one
         prb.stubble_ids = stub_ids
         # reach: the blade circle plus the stubble's own size (0.10 m stem, 0.08 m root)
         jam = probes.StubbleJam(til, stub_bodies, p["stubble_jam_overlap"], reach=R + 0.15,
-                                echo=echo, tracked=stub_ids)
+                                echo=echo, tracked=stub_ids, wedge_time=p["stubble_wedge_time"])
         builtins._paddydem_jam = jam
         O.engines = O.engines + [PyRunner(command="_paddydem_jam()", iterPeriod=p["probe_period"],
                                           dead=True, label="stubble_jam")]
@@ -432,6 +432,9 @@ def _run_once(params, run_rec, dt_scale=1.0):
            "stubble_bonds_initial": stub_bonds0,
            "stubble_jammed": jam.events if jam is not None else [],
            "stubble_jammed_n": len(jam.events) if jam is not None else 0,
+           # each stubble's longest time touching two tiller parts at once [s] (taken out or not)
+           "stubble_wedge_longest_s": ({str(k): v for k, v in sorted(jam.longest_wedge.items())}
+                                       if jam is not None else {}),
            "n_facets": len(til.all_ids()), "dt_s": O.dt,
            "steps": n_steps, "duration_s": t_end, "bonds_initial": bonds0,
            "straw_hinges_initial": hinges0,
