@@ -1,11 +1,13 @@
 """The same tillage runs in two studies side by side: what a change of the model did, run by run.
 
     PYTHONPATH=lib /usr/bin/python3 scripts/compare_tillage_runs.py BEFORE AFTER [--csv FILE]
+        [--before-suffix S] [--after-suffix S]
 
 BEFORE and AFTER are study folders (``out/<study>`` or a frozen copy in ``data/tillage/``) with a
 ``responses.csv`` (:mod:`paddydem.batch`). Runs are paired by their description (run01, run13,
 ...) and must have the same design point (Ln, w, v and seed); a pair whose point differs is an
-error, not a comparison. For every pair it prints PC [kW, 0.9 m shafts], M [%], each shaft's
+error, not a comparison. ``--before-suffix`` / ``--after-suffix`` pair two arms of one
+study (or of two) by their descriptions without the suffix. For every pair it prints PC [kW, 0.9 m shafts], M [%], each shaft's
 rattle index (from ``torque_rattle.csv`` for studies whose records predate it), the
 stubbles jammed, and each shaft's power and stubbles present in its torque window (read from the
 run records, ``runs/<run>/record.json``, where the folder has them), before and after; for the
@@ -41,7 +43,11 @@ SHOWN = [("r.power_total_0.9m_kW", "PC_kW"), ("r.straw_burial_rate_pct", "M_pct"
          ("r.stubbles_front", "stubbles_front"), ("r.stubbles_rear", "stubbles_rear")]
 
 
-def load(study):
+def load(study, suffix=""):
+    """The study's runs (responses.csv, with the stubbles present in each shaft's window from
+    the records) indexed by description; with ``suffix``, only the runs whose description ends
+    with it, the suffix stripped (arms of one study: run07_m1_c05 and run07_m4_c10 pair as
+    run07)."""
     f = Path(study) / "responses.csv"
     if not f.is_file():
         raise FileNotFoundError(f"{f}: missing (not a study folder, or nothing collected yet)")
@@ -56,6 +62,11 @@ def load(study):
                for run in d["description"]]
     for shaft in SHAFTS:
         d[f"r.stubbles_{shaft}"] = [x[shaft] for x in present]
+    if suffix:
+        d = d[d["description"].str.endswith(suffix)].copy()
+        if d.empty:
+            raise ValueError(f"{f}: no run's description ends with {suffix!r}")
+        d["description"] = d["description"].str[:-len(suffix)]
     return d.set_index("description")
 
 
@@ -219,9 +230,13 @@ def main(argv=None):
     ap.add_argument("before")
     ap.add_argument("after")
     ap.add_argument("--csv", default=None)
+    ap.add_argument("--before-suffix", default="", help="only BEFORE's runs whose description "
+                    "ends with this, paired without it (two arms of one study: give the same "
+                    "folder twice)")
+    ap.add_argument("--after-suffix", default="", help="the same for AFTER")
     a = ap.parse_args(argv)
     try:
-        before, after = load(a.before), load(a.after)
+        before, after = load(a.before, a.before_suffix), load(a.after, a.after_suffix)
         p = paired(before, after)
     except (FileNotFoundError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
