@@ -312,38 +312,61 @@ def test_straw_hinges_survive_the_soil_bonding_step(tmp_path):
     assert res["soil_adhesion"] == pytest.approx(6.0, rel=1e-6)
 
 
-STUBBLE_VISE = """
+VISE = """
 from yade import *
 from yade.wrapper import *
+from types import SimpleNamespace
 from paddydem.sim import blades, clumps, probes
-O.reset()
-stub_mat = O.materials.append(FrictMat(young=1.6e7, poisson=0.3, density=120, frictionAngle=0.5))
-steel = O.materials.append(FrictMat(young=2e11, poisson=0.3, density=7865, frictionAngle=0.3))
-cid = clumps.add_stubble(clumps.stubble_spheres((0.0, 0.0), 0.2), stub_mat)
-# a vise: two tiller facets 0.12 m apart (the stubble is 90 mm wide) closing at 0.5 m/s each
-def plate(x):
-    return utils.facet([(x, -0.5, -0.5), (x, 0.5, -0.5), (x, 0.0, 1.0)], material=steel, fixed=True)
-left, right = O.bodies.append(plate(-0.06)), O.bodies.append(plate(0.06))
-til = blades.Tiller(); til.frame_ids = [left, right]
-stubs = [cid]
-jam = probes.StubbleJam(til, stubs, 0.5, echo=lambda *a: None)
-import builtins; builtins.jam = jam
-O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()]),
-             InteractionLoop([Ig2_Facet_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys()],
-                             [Law2_ScGeom_FrictPhys_CundallStrack()]),
-             TranslationEngine(translationAxis=(1, 0, 0), velocity=0.5, ids=[left]),
-             TranslationEngine(translationAxis=(-1, 0, 0), velocity=0.5, ids=[right]),
-             NewtonIntegrator(damping=0.0, gravity=(0, 0, 0)),
-             PyRunner(command="jam()", iterPeriod=5)]
-O.dt = 1e-5
+def vise(jaws, overlap_frac, wedge_time=0.0):
+    \"\"\"A stubble in a vise of two tiller facets 0.12 m apart (the stubble is 90 mm wide), both
+    closing at 0.5 m/s: the jaws are frame plates ("frame"), two blades of one shaft ("blades"),
+    or one blade pushing alone ("one_blade"). Returns (stubble id, tiller, jam guard).\"\"\"
+    O.reset()
+    stub_mat = O.materials.append(FrictMat(young=1.6e7, poisson=0.3, density=120, frictionAngle=0.5))
+    steel = O.materials.append(FrictMat(young=2e11, poisson=0.3, density=7865, frictionAngle=0.3))
+    cid = clumps.add_stubble(clumps.stubble_spheres((0.0, 0.0), 0.2), stub_mat)
+    def plate(x):
+        return utils.facet([(x, -0.5, -0.5), (x, 0.5, -0.5), (x, 0.0, 1.0)], material=steel, fixed=True)
+    ids = [O.bodies.append(plate(-0.06))] + ([] if jaws == "one_blade" else [O.bodies.append(plate(0.06))])
+    til = blades.Tiller()
+    if jaws == "frame":
+        til.frame_ids = ids
+    else:
+        til.shafts.append(SimpleNamespace(name="front", ids=ids, blade_ids=[[i] for i in ids], lifted=False))
+    jam = probes.StubbleJam(til, [cid], overlap_frac, echo=lambda *a: None, wedge_time=wedge_time)
+    import builtins; builtins.jam = jam
+    O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()]),
+                 InteractionLoop([Ig2_Facet_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys()],
+                                 [Law2_ScGeom_FrictPhys_CundallStrack()])] + [
+                 TranslationEngine(translationAxis=(1 - 2 * k, 0, 0), velocity=0.5, ids=[i])
+                 for k, i in enumerate(ids)] + [
+                 NewtonIntegrator(damping=0.0, gravity=(0, 0, 0)),
+                 PyRunner(command="jam()", iterPeriod=5)]
+    O.dt = 1e-5
+    return cid, til, jam
+"""
+
+STUBBLE_VISE = VISE + """
+cid, til, jam = vise("frame", 0.5)
 out = {}
 O.run(2500, True)                       # t = 0.025 s: the plates 20 mm from the outline
 out["free_at_25ms"] = probes.jammed_members([cid], til.all_ids(), 0.5)
 out["alive_at_25ms"] = O.bodies[cid] is not None
 O.run(3500, True)                       # t = 0.06 s: the gap (0 mm) is far narrower than 90 mm
 out["alive_at_60ms"] = O.bodies[cid] is not None
-out["ids_left"] = stubs
+out["ids_left"] = jam.ids
 out["events"] = jam.events
+json.dump(out, open(OUT, "w"))
+"""
+
+STUBBLE_WEDGE = VISE + """
+out = {}
+for case in ("blades", "one_blade"):
+    # the overlap rule at a full radius (not reached here): only the wedge can take it out
+    cid, til, jam = vise(case, 1.0, wedge_time=0.002)
+    O.run(6000, True)                       # t = 0.06 s
+    out[case] = {"alive": O.bodies[cid] is not None, "events": jam.events,
+                 "longest": {str(k): v for k, v in jam.longest_wedge.items()}}
 json.dump(out, open(OUT, "w"))
 """
 
@@ -362,52 +385,13 @@ def test_a_stubble_squeezed_between_tiller_facets_is_taken_out(tmp_path):
     assert 0.035 <= ev["t_s"] <= 0.038
 
 
-STUBBLE_WEDGE = """
-from yade import *
-from yade.wrapper import *
-from types import SimpleNamespace
-from paddydem.sim import blades, clumps, probes
-out = {}
-for case in ("two_blades", "one_blade"):
-    O.reset()
-    stub_mat = O.materials.append(FrictMat(young=1.6e7, poisson=0.3, density=120, frictionAngle=0.5))
-    steel = O.materials.append(FrictMat(young=2e11, poisson=0.3, density=7865, frictionAngle=0.3))
-    cid = clumps.add_stubble(clumps.stubble_spheres((0.0, 0.0), 0.2), stub_mat)
-    def plate(x):
-        return utils.facet([(x, -0.5, -0.5), (x, 0.5, -0.5), (x, 0.0, 1.0)], material=steel, fixed=True)
-    # the vise of the overlap test, its jaws two blades of one shaft; or one blade pushing alone
-    left = O.bodies.append(plate(-0.06))
-    right = O.bodies.append(plate(0.06)) if case == "two_blades" else None
-    ids = [left] + ([right] if right is not None else [])
-    til = blades.Tiller()
-    til.shafts.append(SimpleNamespace(name="front", ids=ids, blade_ids=[[i] for i in ids], lifted=False))
-    stubs = [cid]
-    # the overlap rule at a full radius (not reached here): only the wedge can take it out
-    jam = probes.StubbleJam(til, stubs, 1.0, echo=lambda *a: None, wedge_time=0.002)
-    import builtins; builtins.jam = jam
-    eng = [TranslationEngine(translationAxis=(1, 0, 0), velocity=0.5, ids=[left])]
-    if right is not None:
-        eng.append(TranslationEngine(translationAxis=(-1, 0, 0), velocity=0.5, ids=[right]))
-    O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()]),
-                 InteractionLoop([Ig2_Facet_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys()],
-                                 [Law2_ScGeom_FrictPhys_CundallStrack()])] + eng + [
-                 NewtonIntegrator(damping=0.0, gravity=(0, 0, 0)),
-                 PyRunner(command="jam()", iterPeriod=5)]
-    O.dt = 1e-5
-    O.run(6000, True)                       # t = 0.06 s
-    out[case] = {"alive": O.bodies[cid] is not None, "events": jam.events,
-                 "longest": {str(k): v for k, v in jam.longest_wedge.items()}}
-json.dump(out, open(OUT, "w"))
-"""
-
-
 def test_a_stubble_wedged_between_two_blades_is_taken_out_after_the_wedge_time(tmp_path):
     """The wedge rule (probes.StubbleJam, ``stubble_wedge_time``): the vise's jaws as two blades
     of one shaft close on the stubble at 30 ms; with the overlap rule at a full radius (never
     reached) it is taken out 2 ms later as wedged, its overlap still under half a radius. One
     blade pushing it alone never wedges it."""
     res = _yade_script(tmp_path, STUBBLE_WEDGE, timeout=120)
-    two, one = res["two_blades"], res["one_blade"]
+    two, one = res["blades"], res["one_blade"]
     assert not two["alive"] and len(two["events"]) == 1
     ev = two["events"][0]
     print(ev)
