@@ -99,7 +99,8 @@ class TorqueByKind:
     The kinds' shares of a sample add up to ``utils.sumTorques`` over the shaft's facets up to
     the contacts' rolling couples and the facets' move within the step (1e-3 of the torque,
     tests/scenes/test_tillage.py). Cost: every contact of every shaft facet, in Python, once a
-    sample (~2-5 ms for two shafts in the standard scene: ~3 % of the run at period 10)."""
+    sample: 1.5-1.7 % of a standard run's wall time at period 10 (two shafts, measured in
+    data/tillage/step_mass_ab_2026-12-21/)."""
 
     def __init__(self, tiller, kinds):
         self.tiller = tiller
