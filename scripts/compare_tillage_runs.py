@@ -210,14 +210,15 @@ def kind_shifts(before, after):
                  if c.startswith(pre) and c.endswith("_Nm") and c != total and c in after.columns]
         if not kinds or total not in before.columns:
             continue
-        ok = [r for r in common if np.isfinite(float(before.loc[r, total]))
-              and all(np.isfinite(float(x)) for x in (before.loc[r, [pre + k + "_Nm" for k in kinds]].tolist()
-                                                      + after.loc[r, [pre + k + "_Nm" for k in kinds]].tolist()))]
-        if not ok:
+        cols = [pre + k + "_Nm" for k in kinds]
+        # runs whose shaft torque and every kind's share are finite in both studies
+        finite = (np.isfinite(before.loc[common, [total] + cols].astype(float)).all(axis=1)
+                  & np.isfinite(after.loc[common, cols].astype(float)).all(axis=1))
+        ok = common[finite.to_numpy()]
+        if not len(ok):
             continue
         ref = float(before.loc[ok, total].mean())
-        for kind in kinds:
-            col = pre + kind + "_Nm"
+        for kind, col in zip(kinds, cols):
             s = fieldstats.paired_shift(after.loc[ok, col], before.loc[ok, col])
             rows.append({"shaft": shaft, "kind": kind, "n": s["n"],
                          "before_Nm": float(before.loc[ok, col].mean()), "shift_Nm": s["mean"],

@@ -107,6 +107,7 @@ class TorqueByKind:
         self.kinds = dict(kinds)            # material id -> name
         # a body of a material not in ``kinds`` counts as "other" (0 when every kind is named)
         self.names = sorted(set(self.kinds.values())) + ["other"]
+        self.column = {m: self.names.index(n) for m, n in self.kinds.items()}   # material -> column
         self.t = []
         self.samples = [[] for _ in tiller.shafts]    # per shaft: per sample, one value per name
         self.cost = 0.0
@@ -116,7 +117,6 @@ class TorqueByKind:
         c0 = time.time()
         tt = O.time + O.dt - self.tiller.t0
         self.t.append(tt)
-        col = {m: self.names.index(n) for m, n in self.kinds.items()}
         other = len(self.names) - 1
         for k, s in enumerate(self.tiller.shafts):
             if s.lifted:
@@ -126,7 +126,7 @@ class TorqueByKind:
             acc = [0.0] * len(self.names)
             for f in s.ids:
                 for _, b, _, sh in facet_contact_shares(f, c):
-                    acc[col.get(b.material.id, other)] += sh
+                    acc[self.column.get(b.material.id, other)] += sh
             self.samples[k].append(acc)
         self.cost += time.time() - c0
 
@@ -233,6 +233,35 @@ class ContactTrace:
                 fh.write("%.6f,%d,%s,%d,%s,%d,%s,%d,%.5g,%.5g,%.4g,%.4g,%.5f,%.4g,%d,%d,%d\n" % row)
 
 
+def tiller_contacts(body_id, facets):
+    """[(member id, facet id, overlap [m], member radius [m])] of the real contacts of the
+    members of body ``body_id`` (a clump; a plain sphere is its own member) with ``facets`` (a
+    set or dict of facet ids)."""
+    from yade import O
+    c = O.bodies[body_id]
+    out = []
+    for m in (c.shape.members.keys() if c.isClump else [body_id]):     # a one-sphere piece
+        r = O.bodies[m].shape.radius
+        for j in O.interactions.withBody(m):
+            if not j.isReal:
+                continue
+            other = j.id2 if j.id1 == m else j.id1
+            if other in facets:
+                out.append((m, other, j.geom.penetrationDepth, r))
+    return out
+
+
+def deepest_jammed(contacts, overlap_frac):
+    """(member id, facet id, overlap [m]) of the deepest of ``contacts``
+    (:func:`tiller_contacts`) pushed deeper than ``overlap_frac`` x its member's radius, or
+    None."""
+    deepest = None
+    for m, f, ov, r in contacts:
+        if ov > overlap_frac * r and (deepest is None or ov > deepest[2]):
+            deepest = (m, f, ov)
+    return deepest
+
+
 def jammed_members(clump_ids, facet_ids, overlap_frac):
     """[(clump id, member id, facet id, overlap [m])] of the members of ``clump_ids`` (a plain
     sphere is its own member) pushed deeper than ``overlap_frac`` x their radius into any facet
@@ -241,22 +270,11 @@ def jammed_members(clump_ids, facet_ids, overlap_frac):
     facets = facet_ids if isinstance(facet_ids, (set, frozenset)) else set(facet_ids)
     out = []
     for cid in clump_ids:
-        c = O.bodies[cid]
-        if c is None:
+        if O.bodies[cid] is None:
             continue
-        deepest = None
-        for m in (c.shape.members.keys() if c.isClump else [cid]):     # a one-sphere piece
-            b = O.bodies[m]
-            lim = overlap_frac * b.shape.radius
-            for j in O.interactions.withBody(m):
-                if not j.isReal:
-                    continue
-                other = j.id2 if j.id1 == m else j.id1
-                if other in facets and j.geom.penetrationDepth > lim:
-                    if deepest is None or j.geom.penetrationDepth > deepest[3]:
-                        deepest = (cid, m, other, j.geom.penetrationDepth)
+        deepest = deepest_jammed(tiller_contacts(cid, facets), overlap_frac)
         if deepest is not None:
-            out.append(deepest)
+            out.append((cid,) + deepest)
     return out
 
 
@@ -302,9 +320,8 @@ class StubbleJam:
         self.events = []
         self.echo = echo
         self.cost = 0.0
-        # the tiller's facets, once: a lifted shaft keeps its facets (they move out of the soil)
-        self.facets = frozenset(tiller.all_ids())
-        # facet id -> the part it belongs to: (shaft, blade k), (shaft, "tube") or ("frame",)
+        # the tiller's facets, once (a lifted shaft keeps its facets: they move out of the
+        # soil), each -> the part it belongs to: (shaft, blade k), (shaft, "tube") or ("frame",)
         self.part_of = {f: ("frame",) for f in tiller.frame_ids}
         for s in tiller.shafts:
             for f in s.ids:
@@ -324,20 +341,29 @@ class StubbleJam:
                     if any(math.hypot(O.bodies[cid].state.pos[0] - c[0],
                                       O.bodies[cid].state.pos[2] - c[2]) < self.reach
                            for c in centres)]
-        out = {}
-        if self.overlap_frac > 0:
-            for cid, m, f, ov in jammed_members(near, self.facets, self.overlap_frac):
-                out[cid] = (f, ov, "overlap")
+        jammed, wedged = {}, {}
         for cid in near:
-            parts = self._parts_touched(cid)
+            # one pass over the stubble's tiller contacts serves both rules
+            contacts = tiller_contacts(cid, self.part_of)
+            if self.overlap_frac > 0:
+                deepest = deepest_jammed(contacts, self.overlap_frac)
+                if deepest is not None:
+                    jammed[cid] = (deepest[1], deepest[2], "overlap")
+            parts = {}          # part -> (a facet of it, the deepest overlap on it [m])
+            for _, f, ov, _ in contacts:
+                part = self.part_of[f]
+                if part not in parts or ov > parts[part][1]:
+                    parts[part] = (f, ov)
             if len(parts) < 2:
                 self.wedged_since.pop(cid, None)
                 continue
             t0 = self.wedged_since.setdefault(cid, tt)
             self.longest_wedge[cid] = max(self.longest_wedge.get(cid, 0.0), tt - t0)
-            if self.wedge_time > 0 and tt - t0 >= self.wedge_time and cid not in out:
+            if self.wedge_time > 0 and tt - t0 >= self.wedge_time:
                 f, ov = max(parts.values(), key=lambda fo: fo[1])     # its deepest contact
-                out[cid] = (f, ov, "wedged")
+                wedged[cid] = (f, ov, "wedged")
+        # the overlap rule's stubbles first, as the guard took them out before the wedge rule
+        out = {**jammed, **{cid: w for cid, w in wedged.items() if cid not in jammed}}
         for cid, (f, ov, rule) in out.items():
             pos = O.bodies[cid].state.pos
             part = next((s.name for s in self.tiller.shafts if f in s.ids), "frame")
@@ -355,23 +381,6 @@ class StubbleJam:
             if cid in self.tracked and self.tracked is not self.ids:
                 self.tracked.remove(cid)
         self.cost += time.time() - c0
-
-    def _parts_touched(self, cid):
-        """{part: (a facet of it, the deepest overlap on it [m])} of the tiller parts the
-        stubble body ``cid`` (a clump's members, or a one-sphere piece) touches now."""
-        from yade import O
-        c = O.bodies[cid]
-        parts = {}
-        for m in (c.shape.members.keys() if c.isClump else [cid]):
-            for j in O.interactions.withBody(m):
-                if not j.isReal:
-                    continue
-                other = j.id2 if j.id1 == m else j.id1
-                part = self.part_of.get(other)
-                if part is not None and (part not in parts or
-                                         j.geom.penetrationDepth > parts[part][1]):
-                    parts[part] = (other, j.geom.penetrationDepth)
-        return parts
 
 
 def soil_state(ids):
