@@ -578,3 +578,110 @@ def test_stubble_density_scale_scales_its_mass_and_inertia(tmp_path):
     # F t^2 / (2 m): 10 mN for 0.1 s moves 3.25 g by 15 mm
     assert plain["travel"] == pytest.approx(0.01 * 0.1 ** 2 / 2 / 3.25e-3, rel=0.02)
     assert heavy["travel"] == pytest.approx(plain["travel"] / 4, rel=0.02)
+
+
+ROLLBACK = """
+import csv, builtins
+from pathlib import Path
+from yade import O
+from paddydem import parameters
+from paddydem.records import UnstableSimulation
+from paddydem.sim import probes
+from paddydem.sim.scenes import tillage as sc
+
+class Rec:
+    # what the scene needs of a run record: a folder and where each parameter came from
+    def __init__(self, d, given):
+        self.dir = Path(d); self.dir.mkdir(parents=True, exist_ok=True)
+        self.param_source = {k: "table" for k in given}
+    def path(self, name):
+        return str(self.dir / name)
+
+check = probes.check_finite
+fault = {"at": None, "fired": 0}
+
+def faulty(ids, what="soil"):
+    # a blow-up seen once, in the middle of the tillage (the scene's own check runs as well)
+    if fault["at"] is not None and not fault["fired"] and O.time > fault["at"]:
+        fault["fired"] += 1
+        raise UnstableSimulation("test: a body seen at 99 m/s")
+    return check(ids, what)
+
+probes.check_finite = faulty
+GIVEN = dict(profile="smoke", stubble=1, straw_load_fraction=0.05, straw_start=0.05,
+             clump_dt_scale=1.0, stubble_wedge_time=0.02, torque_split_period=10,
+             duration=0.3, window_start=0.05, window_end=0.3, seed=1)
+out = {}
+# rollback None: the default (8 checkpoints a run)
+for name, rollback, at in (("off", 0, None), ("on", None, None), ("fault", None, 0.2)):
+    fault.update(at=at, fired=0)
+    given = dict(GIVEN, **({} if rollback is None else {"unstable_rollback": rollback}))
+    p = parameters.validate_values("tillage", dict(parameters.defaults("tillage"), **given))
+    rec = Rec(f"runs/{name}", given)
+    res = sc.run(p, rec)
+    with open(rec.path("torque.csv")) as fh:
+        rows = list(csv.reader(fh))[1:]
+    with open(rec.path("torque_by_kind.csv")) as fh:
+        kinds_t = [float(r[0]) for r in list(csv.reader(fh))[1:]]
+    with open(rec.path("stubble_traj.csv")) as fh:
+        traj = [(float(r[0]), int(r[1])) for r in list(csv.reader(fh))[1:]]
+    out[name] = {"t": [float(r[0]) for r in rows], "torque": [float(r[1]) for r in rows],
+                 "kinds_t": kinds_t, "traj": traj, "time_end": O.time,
+                 "results": {k: v for k, v in res.items() if isinstance(v, (int, float, str, list))}}
+json.dump(out, open(OUT, "w"))
+"""
+
+
+def test_a_blow_up_goes_back_to_a_checkpoint_and_on_at_half_the_step(tmp_path):
+    """unstable_rollback (sim.checkpoint): a smoke bin with stubbles and a little straw, 0.3 s
+    of tillage, three times. Taking checkpoints changes nothing (bit for bit the run without
+    them). A blow-up seen mid-run (injected into the scene's check) sends the run back to a
+    checkpoint before it and on at half the step: it ends at the same time (the settling after
+    included), its series have no repeated or missing stretch, it is the plain run up to the
+    checkpoint, and its torque after it stays that of the run (measured: 19.3 against 18.7 N m)."""
+    import numpy as np
+    res = _yade_script(tmp_path, ROLLBACK, timeout=600)
+    off, on, fault = res["off"], res["on"], res["fault"]
+    # checkpoints alone: the same run
+    assert on["torque"] == off["torque"] and on["t"] == off["t"] and on["traj"] == off["traj"]
+    for k in ("torque_front_Nm", "dt_s", "steps", "n_soil", "stubble_jammed_n"):
+        assert on["results"][k] == off["results"][k], k
+    assert on["results"]["unstable_rollbacks"] == [] and on["results"]["steps_run"] == on["results"]["steps"]
+    # the rollback
+    rb = fault["results"]["unstable_rollbacks"]
+    assert len(rb) == 1 and fault["results"]["unstable_attempts"] == []
+    dt0 = off["results"]["dt_s"]
+    assert rb[0]["dt_s"] == pytest.approx(0.5 * dt0, rel=1e-12)
+    assert fault["results"]["dt_s"] == pytest.approx(0.5 * dt0, rel=1e-12)
+    assert fault["results"]["dt_retry_scale"] == 0.5
+    chunk = max(100, off["results"]["steps"] // 40) * dt0      # the check interval [s]
+    every = 40 // 8                                              # 8 checkpoints a run (default)
+    n_chunks = math.ceil(on["results"]["steps"] / max(100, on["results"]["steps"] // 40))
+    assert on["results"]["checkpoints_n"] == math.ceil(n_chunks / every)
+    # back to the newest checkpoint taken one clean check interval before the stretch in which
+    # the blow-up was seen: 2 to every + 1 intervals back
+    back = rb[0]["t_unstable_s"] - rb[0]["t_back_s"]
+    assert 2 * chunk - 1e-9 <= back <= (every + 1) * chunk + 1e-9
+    assert fault["results"]["checkpoint_cost_s"] > 0 and on["results"]["checkpoint_cost_s"] > 0
+    # it ends when the plain run ends, having run the redone stretch twice as finely
+    assert fault["time_end"] == pytest.approx(off["time_end"], abs=dt0)
+    # steps: up to the blow-up at the old step, from the checkpoint on at half of it
+    assert fault["results"]["steps_run"] == pytest.approx(
+        rb[0]["t_unstable_s"] / dt0 + 2 * (0.3 - rb[0]["t_back_s"]) / dt0, abs=3)
+    # the series: strictly increasing times (the discarded stretch cut out), no gap wider than
+    # a probe period at the old step
+    for t in (fault["t"], fault["kinds_t"]):
+        d = np.diff(t)
+        assert (d > 0).all()
+        assert d.max() < 11 * dt0
+    for sid in {i for _, i in fault["traj"]}:
+        ts = [t for t, i in fault["traj"] if i == sid]
+        assert (np.diff(ts) > 0).all()
+    # the torque before the checkpoint is the plain run's; after it the half step's, close to it
+    t_back = rb[0]["t_back_s"]
+    n_same = sum(1 for t in off["t"] if t < t_back - 1e-9)
+    assert fault["torque"][:n_same] == off["torque"][:n_same] and n_same > 100
+    tail_off = np.mean([q for t, q in zip(off["t"], off["torque"]) if t > t_back])
+    tail_fault = np.mean([q for t, q in zip(fault["t"], fault["torque"]) if t > t_back])
+    print("torque after the rollback point [N m]: plain", tail_off, "rolled back", tail_fault)
+    assert tail_fault == pytest.approx(tail_off, rel=0.2)

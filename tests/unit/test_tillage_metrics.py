@@ -158,7 +158,7 @@ def test_unstable_run_is_redone_at_half_the_time_step_and_recorded(monkeypatch):
     from paddydem.sim.scenes import tillage as sc
     calls = []
 
-    def attempt(params, run_rec, dt_scale=1.0):
+    def attempt(params, run_rec, dt_scale=1.0, rollbacks_allowed=0):
         calls.append(dt_scale)
         if dt_scale > 0.3:
             raise UnstableSimulation(f"soil body 7 vel 4e3 m/s at {dt_scale}")
@@ -177,6 +177,48 @@ def test_unstable_run_is_redone_at_half_the_time_step_and_recorded(monkeypatch):
     with pytest.raises(UnstableSimulation):
         sc.run(dict(p, unstable_retries=0), None)
     assert calls == [1.0]                                  # 0 = plain behaviour: no retry
+
+
+def test_rollbacks_count_against_the_retries_and_halve_the_recorded_step(monkeypatch):
+    """scenes.tillage.run with unstable_rollback: an attempt that went back to a checkpoint
+    (and on at half the step) is not redone; one that used up its rollbacks and blew up again
+    is not redone whole either; a blow-up before any checkpoint (settling) still is."""
+    from paddydem import parameters
+    from paddydem.records import UnstableSimulation
+    from paddydem.sim.scenes import tillage as sc
+    calls = []
+
+    def rolled_back_once(params, run_rec, dt_scale=1.0, rollbacks_allowed=0):
+        calls.append((dt_scale, rollbacks_allowed))
+        return {"unstable_rollbacks": [{"t_unstable_s": 1.2, "t_back_s": 1.1, "dt_s": 3.6e-5}]}
+
+    monkeypatch.setattr(sc, "_run_once", rolled_back_once)
+    p = dict(parameters.defaults("tillage"), unstable_retries=2)
+    res = sc.run(p, None)
+    assert calls == [(1.0, 2)] and res["dt_retry_scale"] == 0.5 and res["unstable_attempts"] == []
+
+    def spent(params, run_rec, dt_scale=1.0, rollbacks_allowed=0):
+        calls.append((dt_scale, rollbacks_allowed))
+        exc = UnstableSimulation("straw body 9 vel 85 m/s")
+        exc.rollbacks = rollbacks_allowed          # every rollback used, then unstable again
+        raise exc
+
+    calls.clear()
+    monkeypatch.setattr(sc, "_run_once", spent)
+    with pytest.raises(UnstableSimulation, match="after 1 attempts"):
+        sc.run(p, None)
+    assert calls == [(1.0, 2)]
+
+    def settling(params, run_rec, dt_scale=1.0, rollbacks_allowed=0):
+        calls.append((dt_scale, rollbacks_allowed))
+        if dt_scale == 1.0:
+            raise UnstableSimulation("soil body 3 vel 60 m/s")     # no exc.rollbacks
+        return {}
+
+    calls.clear()
+    monkeypatch.setattr(sc, "_run_once", settling)
+    res = sc.run(p, None)
+    assert calls == [(1.0, 2), (0.5, 1)] and res["dt_retry_scale"] == 0.5
 
 
 def test_loosened_depth_ignores_a_sliding_block_and_stray_grains():

@@ -111,6 +111,31 @@ class Tiller:
     def all_ids(self):
         return [i for s in self.shafts for i in s.ids] + list(self.frame_ids)
 
+    def state(self):
+        """The shafts' bookkeeping (lifted or not, facet ids) for a checkpoint (sim.checkpoint)."""
+        return [(s.lifted, list(s.ids), [list(b) for b in s.blade_ids]) for s in self.shafts]
+
+    def restore(self, state):
+        for s, (lifted, ids, blade_ids) in zip(self.shafts, state):
+            s.lifted, s.ids, s.blade_ids = lifted, list(ids), [list(b) for b in blade_ids]
+
+    def rebind(self):
+        """After ``O.loadTmp`` the engines are new objects: point each shaft at its loaded
+        engine and rotation (labels ``<shaft>_tr`` / ``<shaft>_rot``), and the frame at
+        ``frame_tr``."""
+        from yade import O
+        for s in self.shafts:
+            for e in O.engines:
+                subs = list(getattr(e, "comb", []))
+                if any(c.label == f"{s.name}_tr" for c in subs):
+                    s.engine = e
+                    s.rot = next(c for c in subs if c.label == f"{s.name}_rot")
+                    break
+            else:
+                raise RuntimeError(f"shaft {s.name}: its engine is not in O.engines")
+        if self.frame_engine is not None:
+            self.frame_engine = next(e for e in O.engines if e.label == "frame_tr")
+
     def set_dead(self, dead):
         lifted = [s.engine for s in self.shafts if s.lifted]
         for e in self.engines():

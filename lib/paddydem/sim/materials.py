@@ -524,6 +524,14 @@ class PairFixer:
         self.last_iter = -1          # O.iter at the previous call (-1: set every interaction)
         self.n_set = 0               # interactions set so far (for tests and timing)
 
+    def state(self):
+        """For a checkpoint (sim.checkpoint): after going back, the contacts made real since
+        the checkpoint's step must be set again."""
+        return (self.calls, self.last_iter, self.n_set)
+
+    def restore(self, state):
+        self.calls, self.last_iter, self.n_set = state
+
     def __call__(self):
         from yade import O
         global _ZERO

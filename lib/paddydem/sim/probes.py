@@ -18,6 +18,8 @@ import time
 
 import numpy as np
 
+from paddydem.sim import checkpoint
+
 
 class Probes:
     def __init__(self, tiller, stubble_ids, traj_period, total_steps, t_start, echo=print):
@@ -55,6 +57,17 @@ class Probes:
             sys.stdout.flush()
             self.next_report += 0.05
         self.cost += time.time() - c0
+
+    def state(self):
+        """For a checkpoint (sim.checkpoint): the series' lengths, the next sample times and
+        the stubbles followed."""
+        return (checkpoint.lengths(self.t, self.traj, *self.torque), self.next_traj,
+                self.next_report, list(self.stubble_ids))
+
+    def restore(self, state):
+        n, self.next_traj, self.next_report, ids = state
+        checkpoint.cut([self.t, self.traj] + self.torque, n)
+        self.stubble_ids[:] = ids           # in place: the list is shared with the jam guard
 
     def write(self, torque_path, traj_path, names):
         with open(torque_path, "w") as fh:
@@ -129,6 +142,12 @@ class TorqueByKind:
                     acc[self.column.get(b.material.id, other)] += sh
             self.samples[k].append(acc)
         self.cost += time.time() - c0
+
+    def state(self):
+        return checkpoint.lengths(self.t, *self.samples)
+
+    def restore(self, state):
+        checkpoint.cut([self.t] + self.samples, state)
 
     def series(self, k):
         """{kind: array of shaft k's torque shares [N m]} over the samples (times: ``t``)."""
@@ -225,6 +244,12 @@ class ContactTrace:
                                       b.shape.radius, math.hypot(p[0] - c[0], p[2] - c[2]),
                                       b.state.vel.norm(), this, other, frame))
         self.cost += time.time() - c0
+
+    def state(self):
+        return checkpoint.lengths(self.rows)
+
+    def restore(self, state):
+        checkpoint.cut([self.rows], state)
 
     def write(self, path):
         with open(path, "w") as fh:
@@ -382,6 +407,19 @@ class StubbleJam:
                 self.tracked.remove(cid)
         self.cost += time.time() - c0
 
+    def state(self):
+        """For a checkpoint: events so far, the wedge clocks and the stubbles still in."""
+        return (len(self.events), dict(self.wedged_since), dict(self.longest_wedge),
+                list(self.ids), list(self.tracked))
+
+    def restore(self, state):
+        n, wedged_since, longest, ids, tracked = state
+        del self.events[n:]
+        self.wedged_since, self.longest_wedge = dict(wedged_since), dict(longest)
+        # in place: the lists are the scene's (and the trajectory probe's)
+        self.ids[:] = ids
+        self.tracked[:] = tracked
+
 
 def soil_state(ids):
     """(ids array, positions (n, 3), radii (n,)) of soil spheres."""
@@ -442,7 +480,7 @@ def check_finite(ids, what="soil"):
             size = f", {len(b.shape.members)} members" if b.isClump else ""
             raise UnstableSimulation(f"{what} body {i} at {tuple(b.state.pos)} vel "
                                      f"{b.state.vel.norm():.3g} m/s (mass {b.state.mass:.3g} kg"
-                                     f"{size})")
+                                     f"{size}; scene time {O.time:.4g} s)")
 
 
 def escaped(ids, xr, yr, zr):

@@ -255,6 +255,14 @@ PARAMS = [
           "is redone this many times, each with half the time step; the results record every "
           "attempt (unstable_attempts, dt_retry_scale)", "numerical (measured: 1 of 17 standard "
           "runs blew up at clump_dt_scale 0.5; docs/tillage.md)", kind="int"),
+    Param("unstable_rollback", 8, "-", 0, 40, "checkpoints per run (in memory, "
+          "sim.checkpoint): a blow-up during tillage goes back to the newest one taken at least "
+          "a check interval (2.5 % of the run) before the stretch in which it was seen and goes "
+          "on from there at half the time step (results unstable_rollbacks); each rollback "
+          "counts against unstable_retries. 0: the whole run is redone at half the step. Off "
+          "with vtk_period > 0 (files of a redone stretch would stay)",
+          "numerical (2 of 17 runs of the heavy-straw study blew up, at ~75 and ~55 % of the "
+          "run; redoing them whole cost 2,460 of its 13,445 core s; docs/tillage.md)", kind="int"),
     Param("settle_time", 0.03, "s", 0.0, 2.0, "settling before the blades move and after",
           "numerical"),
     Param("probe_period", 5, "-", 1, 1000, "steps between torque samples", "numerical", kind="int"),

@@ -129,26 +129,32 @@ def run(params, run_rec):
     attempts, dt_scale = [], 1.0
     while True:
         try:
-            res = _run_once(params, run_rec, dt_scale)
+            res = _run_once(params, run_rec, dt_scale, p["unstable_retries"] - len(attempts))
             break
         except UnstableSimulation as exc:
             attempts.append({"dt_scale": dt_scale, "reason": str(exc)})
-            if len(attempts) > p["unstable_retries"]:
+            # a run that rolled back within its attempt has spent its retries there
+            if len(attempts) + getattr(exc, "rollbacks", 0) > p["unstable_retries"]:
                 raise UnstableSimulation(f"{exc} (after {len(attempts)} attempts, the last at "
                                          f"{dt_scale:g} x the time step)") from exc
             print(f"[tillage] unstable at {dt_scale:g} x the time step ({exc}); redoing the run "
                   f"at {0.5 * dt_scale:g} x")
             dt_scale *= 0.5
     res["unstable_attempts"] = attempts
-    res["dt_retry_scale"] = dt_scale
+    # the step the run ended with, relative to its first attempt's (rollbacks halve it too)
+    res["dt_retry_scale"] = dt_scale * 0.5 ** len(res.get("unstable_rollbacks", []))
     return res
 
 
-def _run_once(params, run_rec, dt_scale=1.0):
+def _run_once(params, run_rec, dt_scale=1.0, rollbacks_allowed=0):
+    """One attempt at ``dt_scale`` x the time step. With ``unstable_rollback`` on, a blow-up
+    during tillage goes back to a checkpoint and on at half the step, at most
+    ``rollbacks_allowed`` times (then it raises, with ``exc.rollbacks`` the number used)."""
     from yade import O, utils
     from yade.wrapper import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb,
                               Bo1_Facet_Aabb, Bo1_Wall_Aabb, NewtonIntegrator, PyRunner, VTKRecorder)
-    from paddydem.sim import materials, soilbin, clumps, blades, probes
+    from paddydem.sim import materials, soilbin, clumps, blades, probes, checkpoint
+    from paddydem.records import UnstableSimulation
     import builtins
 
     p = effective_params(params, getattr(run_rec, "param_source", {}))
@@ -289,7 +295,8 @@ def _run_once(params, run_rec, dt_scale=1.0):
                  [NewtonIntegrator(damping=p["newton_damping"], dampGravity=False, gravity=(0, 0, -9.81)),
                   PyRunner(command="_paddydem_probes()", iterPeriod=p["probe_period"], dead=True,
                            label="probes")] + extra)
-    probe_runner = O.engines[-1 - len(extra)]
+    # the PyRunners switched on for tillage, by label (re-read after a rollback's load)
+    runners = {"probes": O.engines[-1 - len(extra)]}
     jam = None
     if (p["stubble_jam_overlap"] > 0 or p["stubble_wedge_time"] > 0) and stub_ids:
         # the lists are shared: a jammed stubble body leaves stub_bodies, and stub_ids (the
@@ -301,14 +308,14 @@ def _run_once(params, run_rec, dt_scale=1.0):
         builtins._paddydem_jam = jam
         O.engines = O.engines + [PyRunner(command="_paddydem_jam()", iterPeriod=p["probe_period"],
                                           dead=True, label="stubble_jam")]
-        jam_runner = O.engines[-1]
+        runners["stubble_jam"] = O.engines[-1]
     trace = None
     if p["contact_trace"] > 0:
         trace = probes.ContactTrace(til, p["contact_trace"], {v_: k_ for k_, v_ in mat.items()})
         builtins._paddydem_trace = trace
         O.engines = O.engines + [PyRunner(command="_paddydem_trace()", iterPeriod=1, dead=True,
                                           label="contact_trace")]
-        trace_runner = O.engines[-1]
+        runners["contact_trace"] = O.engines[-1]
     split = None
     if p["torque_split_period"] > 0:
         split = probes.TorqueByKind(til, {v_: k_ for k_, v_ in mat.items()
@@ -317,7 +324,7 @@ def _run_once(params, run_rec, dt_scale=1.0):
         O.engines = O.engines + [PyRunner(command="_paddydem_split()",
                                           iterPeriod=p["torque_split_period"], dead=True,
                                           label="torque_split")]
-        split_runner = O.engines[-1]
+        runners["torque_split"] = O.engines[-1]
     if p["vtk_period"] > 0:
         import os
         os.makedirs(run_rec.path("vtk"), exist_ok=True)
@@ -373,26 +380,56 @@ def _run_once(params, run_rec, dt_scale=1.0):
 
     # ---- tillage ---------------------------------------------------------------------------
     til.start(O.time)
-    probe_runner.dead = False
-    if trace is not None:
-        trace_runner.dead = False
-    if split is not None:
-        split_runner.dead = False
-    if jam is not None:
-        jam_runner.dead = False
+    for r_ in runners.values():
+        r_.dead = False
+    ckpt = None
+    if p["unstable_rollback"] and not p["vtk_period"] > 0:
+        fixer = (getattr(builtins, "_paddydem_pair_fixer", None)
+                 if any(e.label == "pairFixer" for e in extra) else None)
+
+        def rebind():
+            til.rebind()
+            loaded = {e.label: e for e in O.engines if e.label}
+            runners.update({k: loaded[k] for k in runners})
+
+        ckpt = checkpoint.Checkpoints([til, prb, jam, split, trace, fixer], rebind)
     t_run0 = time.time()
     echo(f"[tillage] {len(soil['ids'])} soil spheres, {len(straw_groups)} straws, {len(stub_ids)} stubbles"
          f"{f' ({len(stub_bodies)} pieces)' if stub_pieces else ''}, "
          f"{len(til.all_ids())} facets, dt {O.dt:.3g} s, {n_steps} steps ({t_end:.3f} s)")
-    chunk = max(100, n_steps // 40)
-    done = 0
-    while done < n_steps:
-        k = min(chunk, n_steps - done)
+    chunk = max(100, n_steps // 40)        # steps between checks (2.5 % of the run)
+    every = max(1, int(round(40 / p["unstable_rollback"]))) if ckpt is not None else 0
+    remaining, steps_run, rollbacks, n_chunk = n_steps, 0, [], 0
+    while remaining > 0:
+        if ckpt is not None and n_chunk % every == 0:
+            ckpt.save((remaining, O.dt))
+        k = min(chunk, remaining)
+        it_chunk = O.iter
         O.run(k, True)
-        done += k
-        probes.check_finite(soil["ids"])
-        # clumps too: a jammed stubble reached 500 m/s while every soil sphere stayed below 50
-        probes.check_finite(straw_ids + stub_bodies, "straw or stubble")
+        steps_run += k
+        remaining -= k
+        n_chunk += 1
+        try:
+            probes.check_finite(soil["ids"])
+            # clumps too: a jammed stubble reached 500 m/s while every soil sphere stayed below 50
+            probes.check_finite(straw_ids + stub_bodies, "straw or stubble")
+        except UnstableSimulation as exc:
+            if ckpt is None:
+                raise
+            if len(rollbacks) >= rollbacks_allowed:
+                exc.rollbacks = len(rollbacks)
+                raise
+            t_bad, dt_new = O.time - til.t0, 0.5 * O.dt
+            # a margin of one clean check interval before the stretch the blow-up was seen in
+            t_back, it_back, (rem_back, dt_back) = ckpt.restore(max_iter=it_chunk - chunk)
+            O.dt = dt_new
+            remaining = int(round(rem_back * dt_back / dt_new))
+            prb.total = (it_back - (prb.step0 if prb.step0 is not None else it_back)) + remaining
+            rollbacks.append({"t_unstable_s": t_bad, "t_back_s": t_back - til.t0, "dt_s": dt_new,
+                              "reason": str(exc)})
+            echo(f"[tillage] t={t_bad:.3f} s: unstable ({exc}); back to t={t_back - til.t0:.3f} s "
+                 f"and on at dt {dt_new:.3g} s")
+            continue
         if hinge_pairs:
             n_h = probes.intact_pairs(hinge_pairs)
             if n_h < len(hinge_pairs):
@@ -404,15 +441,12 @@ def _run_once(params, run_rec, dt_scale=1.0):
     n_bodies_dyn = len(soil["ids"]) + len(straw_ids) + len(stub_bodies)
     n_spheres = sum(1 for b in O.bodies if b.shape.__class__.__name__ == "Sphere")
     til.stop()
-    probe_runner.dead = True
-    if jam is not None:
-        jam_runner.dead = True
+    for r_ in runners.values():
+        r_.dead = True
     if trace is not None:
-        trace_runner.dead = True
         trace.write(run_rec.path("contact_trace.csv"))
-    if split is not None:
-        split_runner.dead = True
-    O.run(n_settle, True)
+    # settle_time again, at the step the run ended with (a rollback halved it)
+    O.run(max(2, int(p["settle_time"] / O.dt)), True)
     probes.check_finite(soil["ids"])
 
     # ---- after -----------------------------------------------------------------------------
@@ -436,16 +470,19 @@ def _run_once(params, run_rec, dt_scale=1.0):
            "stubble_wedge_longest_s": ({str(k): v for k, v in sorted(jam.longest_wedge.items())}
                                        if jam is not None else {}),
            "n_facets": len(til.all_ids()), "dt_s": O.dt,
-           "steps": n_steps, "duration_s": t_end, "bonds_initial": bonds0,
+           "steps": n_steps, "steps_run": steps_run, "duration_s": t_end, "bonds_initial": bonds0,
+           "unstable_rollbacks": rollbacks,
+           "checkpoint_cost_s": ckpt.cost if ckpt is not None else 0.0,
+           "checkpoints_n": ckpt.n_saved if ckpt is not None else 0,
            "straw_hinges_initial": hinges0,
            "wall_tillage_s": wall_run, "probe_cost_s": prb.cost,
            "contact_trace_cost_s": trace.cost if trace is not None else 0.0,
            "torque_split_cost_s": split.cost if split is not None else 0.0,
            "stubble_jam_cost_s": jam.cost if jam is not None else 0.0,
-           "particle_steps_per_s": n_bodies_dyn * n_steps / max(wall_run, 1e-9),
+           "particle_steps_per_s": n_bodies_dyn * steps_run / max(wall_run, 1e-9),
            "n_spheres": n_spheres, "clumps_escaped": escaped, "soil_escaped": soil_out,
            "n_soil_anchored": len(anchored),
-           "sphere_steps_per_s": n_spheres * n_steps / max(wall_run, 1e-9),
+           "sphere_steps_per_s": n_spheres * steps_run / max(wall_run, 1e-9),
            "zone_x0_m": zone[0], "zone_x1_m": zone[1], "omega_rad_s": omega,
            "rotary_radius_m": R, "surface_height_m": H,
            "packing_generated": int(pk.generated), "packing_wait_s": pk.wait_s}
