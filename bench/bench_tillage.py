@@ -10,7 +10,7 @@ Prints
      ``yade --quickperformance`` figure (iterations/s of its 4,428-sphere test, x 4,428);
   2. the overhead of our probes: the same run with probes every ``probe_period`` steps vs
      probes every 100,000 steps (A/B wall time), and the time spent inside the probe callback
-     (aim <= 10 %);
+     (aim <= 10 %); and the cost of the in-memory checkpoints kept for a rollback;
   3. throughput of 2 simultaneous jobs vs 1 (aim >= 1.8x), beside the same ratio for a
      pure-Python loop (the machine's own scaling). Run this part only on an otherwise idle
      machine (--skip-parallel otherwise);
@@ -121,6 +121,10 @@ def main():
         ovh_in = r1["probe_cost_s"] / r1["wall_tillage_s"] * 100
         print(f"  probe overhead: A/B {ovh_ab:+.1f} % of wall time, inside callback {ovh_in:.1f} % "
               "(aim <= 10 %)")
+        if r1.get("checkpoints_n"):
+            print(f"  checkpoints for rollback (unstable_rollback): {r1['checkpoints_n']} saves, "
+                  f"{r1['checkpoint_cost_s']:.2f} s = "
+                  f"{100 * r1['checkpoint_cost_s'] / r1['wall_tillage_s']:.1f} % of the tillage phase")
         if a.engine_timing:
             tj = Path(tmp) / "timing.json"
             finish(job(tmp, "timed", dict(base), script=ROOT / "bench" / "timed_job.py",
