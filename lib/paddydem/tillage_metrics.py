@@ -276,12 +276,26 @@ def mean_power(t, soil_torque, omega, window):
     """(mean drive torque [N m], mean power [W]) over t in [window[0], window[1]].
 
     ``soil_torque``: soil's torque on the shaft about +y [N m]; drive torque = -soil_torque.
-    NaN samples (a shaft already lifted out of the bin) are left out."""
+    NaN samples (a shaft already lifted out of the bin) are left out. Samples at a uniform
+    interval weigh alike; when the interval changes (a rollback halved the time step, and the
+    probe's interval with it: ``unstable_rollback``) each sample weighs the time since the
+    previous one (the first in the window as its successor), so that the mean stays a mean
+    over time: 3 s at 1 N m and 2 s at 3 N m read 1.8 N m, where the 7 samples average 2.14.
+
+    >>> t = [1.0, 2.0, 3.0, 3.5, 4.0, 4.5, 5.0]          # the interval halves after t = 3
+    >>> mean_power(t, [-1, -1, -1, -3, -3, -3, -3], 2.0, (0.0, 5.0))
+    (1.8, 3.6)
+    """
     t, x = _window_samples(t, soil_torque, window)
     if x.size < 2:
         raise ValueError(f"fewer than 2 torque samples in the window {window} (t {t.min() if t.size else None}"
                          f"..{t.max() if t.size else None})")
-    T = float(-x.mean())
+    tw = t[(t >= window[0]) & (t <= window[1]) & np.isfinite(np.asarray(soil_torque, float))]
+    dt = np.diff(tw)
+    if dt.size > 1 and np.ptp(dt) > 1e-6 * dt.mean():
+        T = float(-np.average(x, weights=np.concatenate([dt[:1], dt])))
+    else:
+        T = float(-x.mean())
     return T, T * omega
 
 

@@ -610,10 +610,10 @@ def faulty(ids, what="soil"):
 probes.check_finite = faulty
 GIVEN = dict(profile="smoke", stubble=1, straw_load_fraction=0.05, straw_start=0.05,
              clump_dt_scale=1.0, stubble_wedge_time=0.02, torque_split_period=10,
-             duration=0.3, window_start=0.05, window_end=0.3, seed=1)
+             duration=0.2, window_start=0.05, window_end=0.2, seed=1)
 out = {}
 # rollback None: the default (8 checkpoints a run)
-for name, rollback, at in (("off", 0, None), ("on", None, None), ("fault", None, 0.2)):
+for name, rollback, at in (("off", 0, None), ("on", None, None), ("fault", None, 0.15)):
     fault.update(at=at, fired=0)
     given = dict(GIVEN, **({} if rollback is None else {"unstable_rollback": rollback}))
     p = parameters.validate_values("tillage", dict(parameters.defaults("tillage"), **given))
@@ -633,12 +633,13 @@ json.dump(out, open(OUT, "w"))
 
 
 def test_a_blow_up_goes_back_to_a_checkpoint_and_on_at_half_the_step(tmp_path):
-    """unstable_rollback (sim.checkpoint): a smoke bin with stubbles and a little straw, 0.3 s
+    """unstable_rollback (sim.checkpoint): a smoke bin with stubbles and a little straw, 0.2 s
     of tillage, three times. Taking checkpoints changes nothing (bit for bit the run without
     them). A blow-up seen mid-run (injected into the scene's check) sends the run back to a
     checkpoint before it and on at half the step: it ends at the same time (the settling after
     included), its series have no repeated or missing stretch, it is the plain run up to the
-    checkpoint, and its torque after it stays that of the run (measured: 19.3 against 18.7 N m)."""
+    checkpoint, and its torque after it, and its window's mean over time, stay those of the run (measured: 4.54
+    against 4.50 N m after it, 7.29 against 7.30 N m over the window)."""
     import numpy as np
     res = _yade_script(tmp_path, ROLLBACK, timeout=600)
     off, on, fault = res["off"], res["on"], res["fault"]
@@ -667,7 +668,7 @@ def test_a_blow_up_goes_back_to_a_checkpoint_and_on_at_half_the_step(tmp_path):
     assert fault["time_end"] == pytest.approx(off["time_end"], abs=dt0)
     # steps: up to the blow-up at the old step, from the checkpoint on at half of it
     assert fault["results"]["steps_run"] == pytest.approx(
-        rb[0]["t_unstable_s"] / dt0 + 2 * (0.3 - rb[0]["t_back_s"]) / dt0, abs=3)
+        rb[0]["t_unstable_s"] / dt0 + 2 * (0.2 - rb[0]["t_back_s"]) / dt0, abs=3)
     # the series: strictly increasing times (the discarded stretch cut out), no gap wider than
     # a probe period at the old step
     for t in (fault["t"], fault["kinds_t"]):
@@ -685,3 +686,8 @@ def test_a_blow_up_goes_back_to_a_checkpoint_and_on_at_half_the_step(tmp_path):
     tail_fault = np.mean([q for t, q in zip(fault["t"], fault["torque"]) if t > t_back])
     print("torque after the rollback point [N m]: plain", tail_off, "rolled back", tail_fault)
     assert tail_fault == pytest.approx(tail_off, rel=0.2)
+    # the window's mean is over time: the half step's twice as many samples weigh half as much
+    # each (tillage_metrics.mean_power; an unweighted mean read 6.24 against 7.30 N m here)
+    print("window torque [N m]: plain", off["results"]["torque_front_Nm"], "rolled back",
+          fault["results"]["torque_front_Nm"])
+    assert fault["results"]["torque_front_Nm"] == pytest.approx(off["results"]["torque_front_Nm"], rel=0.1)
