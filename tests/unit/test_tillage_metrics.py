@@ -205,7 +205,7 @@ def test_rollbacks_count_against_the_retries_and_halve_the_recorded_step(monkeyp
 
     calls.clear()
     monkeypatch.setattr(sc, "_run_once", spent)
-    with pytest.raises(UnstableSimulation, match="after 1 attempts"):
+    with pytest.raises(UnstableSimulation, match="after 1 attempts and 2 rollbacks"):
         sc.run(p, None)
     assert calls == [(1.0, 2)]
 

@@ -134,9 +134,11 @@ def run(params, run_rec):
         except UnstableSimulation as exc:
             attempts.append({"dt_scale": dt_scale, "reason": str(exc)})
             # a run that rolled back within its attempt has spent its retries there
-            if len(attempts) + getattr(exc, "rollbacks", 0) > p["unstable_retries"]:
-                raise UnstableSimulation(f"{exc} (after {len(attempts)} attempts, the last at "
-                                         f"{dt_scale:g} x the time step)") from exc
+            n_back = getattr(exc, "rollbacks", 0)
+            if len(attempts) + n_back > p["unstable_retries"]:
+                raise UnstableSimulation(f"{exc} (after {len(attempts)} attempts"
+                                         f"{f' and {n_back} rollbacks' if n_back else ''}, the "
+                                         f"last at {dt_scale:g} x the time step)") from exc
             print(f"[tillage] unstable at {dt_scale:g} x the time step ({exc}); redoing the run "
                   f"at {0.5 * dt_scale:g} x")
             dt_scale *= 0.5
