@@ -176,7 +176,10 @@ INDICATORS = [("r.power_front_0.9m_kW", "P front kW"), ("r.power_rear_0.9m_kW", 
               ("r.stubble_jammed_n", "stubble jammed"),
               ("r.straw_burial_rate_tracked_pct", "M tracked %"), ("r.straw_left_bin_n", "straw left bin"),
               ("r.flatness_mm", "K mm"), ("r.tillage_depth_mm", "depth mm"),
-              ("r.soil_escaped", "soil escaped"), ("r.n_soil", "soil"), ("wall_time_s", "wall s")]
+              ("r.soil_escaped", "soil escaped"), ("r.n_soil", "soil"),
+              # < 1: the run ended at a smaller step than its profile's (a whole-run retry or a
+              # rollback after a blow-up; record.json lists when and why)
+              ("r.dt_retry_scale", "step x"), ("wall_time_s", "wall s")]
 
 
 def indicator_table(out):
