@@ -50,14 +50,37 @@ def _same(a, b):
     return a == b
 
 
-def changed_params(record, row):
+def changed_params(record, row, scene=None, given=None):
     """{name: (recorded, now)} for the parameters a finished run was made with that its table
     line (defaults filled in) now gives differently: a changed table value or a changed scene
     default. Parameters the record does not know (declared since) are taken as unchanged: a new
-    mechanism's default is the plain model."""
+    mechanism's default is the plain model.
+
+    With ``scene`` (and ``given``, the columns the table sets), a changed profile preset too
+    (``parameters.presets``): the record's ``eff.<name>`` result, or for a record from before
+    that name was a preset its recorded parameter, against what the profile gives now. Without
+    this a study resumed after a profile changed its presets (e.g. the time step) would mix runs
+    of both.
+
+    >>> rec = {"params": {"profile": "smoke", "length": 1.5, "seed": 1},   # length: its default
+    ...        "results": {"eff.length": 0.6}}                              # ... the smoke preset
+    >>> row = dict(parameters.defaults("tillage"), profile="smoke", seed=1)
+    >>> changed_params(rec, row, "tillage", {"profile", "seed"})
+    {}
+    >>> rec["results"]["eff.length"] = 1.0          # made when the smoke bin was 1.0 m
+    >>> changed_params(rec, row, "tillage", {"profile", "seed"})
+    {'length': (1.0, 0.6)}
+    """
     got = record.get("params") or {}
-    return {k: (got[k], v) for k, v in row.items()
+    diff = {k: (got[k], v) for k, v in row.items()
             if k != "description" and k in got and not _same(got[k], v)}
+    if scene is not None:
+        res = record.get("results") or {}
+        for k, v in parameters.presets(scene, row, given).items():
+            was = res.get(f"eff.{k}", got.get(k))
+            if k not in diff and was is not None and not _same(was, v):
+                diff[k] = (was, v)
+    return diff
 
 
 def packing_first(rows, keys):
@@ -168,11 +191,13 @@ def plan(table_path, scene, run_root, keep_failed=False, redo_stale=False):
     reused silently: it raises StaleRuns, or with ``redo_stale`` it is redone (the old folder is
     kept in ``runs/.superseded``)."""
     rows = tables.validate(table_path, scene)
+    given = set(tables.read_raw(table_path)[0]) - {"description"}
     done, todo, kept, stale = [], [], [], []
     for lineno, row in rows:
         status = records.run_status(run_root, row["description"])
         if status == "ok":
-            diff = changed_params(records.read_record(Path(run_root) / row["description"]), row)
+            diff = changed_params(records.read_record(Path(run_root) / row["description"]), row,
+                                  scene, given)
             if diff:
                 stale.append((row["description"], diff))
                 if redo_stale:

@@ -137,6 +137,28 @@ def relative_cost(scene, row, given=None):
     return 1.0 if fn is None else float(fn(row, set(given if given is not None else row)))
 
 
+def presets(scene, row, given=None):
+    """{name: value} of the profile presets a run of ``scene`` runs with (``row``: every
+    parameter, defaults filled in; ``given``: the columns its table sets, which win over a
+    preset): ``paddydem.specs.<scene>.PROFILES[row['profile']]`` through its ``with_presets``.
+    Empty for a scene without profiles. The scene records these as ``eff.<name>`` results.
+
+    >>> presets("drop", {"seed": 1})
+    {}
+    >>> full = defaults("tillage")
+    >>> presets("tillage", dict(full, profile="smoke"))["length"]
+    0.6
+    >>> presets("tillage", dict(full, profile="smoke", length=1.0), {"length"})["length"]
+    1.0
+    """
+    spec = _spec(scene)
+    profiles, apply = getattr(spec, "PROFILES", None), getattr(spec, "with_presets", None)
+    if not profiles or apply is None:
+        return {}
+    eff = apply(row, set(given if given is not None else ()))
+    return {k: eff[k] for k in profiles.get(row.get("profile"), {})}
+
+
 def row_problems(scene, values):
     """Problems that involve several parameters of one run (``values``: every parameter, defaults
     filled in), from ``paddydem.specs.<scene>.check_row(values)``: a list of (name, reason) pairs,
