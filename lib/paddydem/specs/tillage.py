@@ -11,7 +11,8 @@ effects in the third standard study (docs/tillage.md).
 Profiles: ``profile`` presets the sizes of parameters that a table leaves at their default
 (``PROFILES`` below; a table column always wins). 'standard' = a 0.15 m slice (two flanges per
 shaft) of a 1.5 m bin, closed entry, a tenth of the straw load on x 0.2-1.1 m, measured zone and
-torque windows from x = 0.4 m, the front shaft at 130 mm, half the clump time step; 'smoke' = one
+torque windows from x = 0.4 m, the front shaft at 130 mm, the soil's time step for the clumps
+with the straw's mass x4 and the jam guard's wedge rule at 20 ms (docs/tillage.md); 'smoke' = one
 shaft in a 0.6 m bin, no straw (tests, < 60 s);
 'paper' = the seed's full 4 m x 1 m bin with 0.9 m shafts (hours; not run here).
 """
@@ -49,8 +50,11 @@ SOIL_BONDS = load_soil_bonds()
 RPM = 2 * 3.141592653589793 / 60.0
 
 PROFILES = {
+    # clump_dt_scale 1.0 with straw_density_scale 4 and the wedge rule since 2026-12-21 g
+    # (data/tillage/wedge_study_2026-12-21/: the same PC effects at 1.9x less work; before: 0.5)
     "standard": {"length": 1.5, "zone_start": 0.4, "straw_start": 0.2, "straw_length": 0.9,
-                 "straw_load_fraction": 0.1, "clump_dt_scale": 0.5, "entry_wall": 1,
+                 "straw_load_fraction": 0.1, "clump_dt_scale": 1.0, "straw_density_scale": 4.0,
+                 "stubble_wedge_time": 0.02, "entry_wall": 1,
                  "window_start_x": 0.4, "front_depth": 0.13},
     "smoke": {"n_shafts": 1, "length": 0.6, "width": 0.15, "straw_load_fraction": 0.0,
               "stubble": 0, "frame": 0, "snapshots": 0},
