@@ -67,11 +67,11 @@ def test_the_forecast_of_a_frozen_studys_second_half_from_its_first(tmp_path):
     assert batch.forecast("tillage", todo, [], header) is None
 
 
-def test_plan_writes_nothing_and_forecasts(tmp_path, capsys):
-    """``--plan`` on a copy of the frozen study's table and 6 of its records."""
+def _plan_on_frozen(tmp_path, capsys, name):
+    """``--plan`` on a copy of a frozen study's table and 6 of its records: (rc, text, unchanged)."""
     import shutil
-    study = paths.DATA / "tillage" / "standard_study_2026-12-18_jam"
-    out = tmp_path / "out"
+    study = paths.DATA / "tillage" / name
+    out = tmp_path / name
     rows = [r for _, r in tables.validate(study / "design.table", "tillage")]
     for r in rows[:6]:
         dest = out / "s" / "runs" / r["description"]
@@ -80,10 +80,26 @@ def test_plan_writes_nothing_and_forecasts(tmp_path, capsys):
     before = sorted(p for p in out.rglob("*"))
     rc = batch.main(["tillage", str(study / "design.table"), "--study", "s", "--out", str(out),
                      "--plan"])
-    text = capsys.readouterr().out
+    return rc, capsys.readouterr().out, sorted(p for p in out.rglob("*")) == before
+
+
+def test_plan_writes_nothing_and_forecasts(tmp_path, capsys):
+    """The study of today's standard profile: 6 runs done, the rest forecast."""
+    rc, text, unchanged = _plan_on_frozen(tmp_path, capsys, "wedge_study_2026-12-21")
     assert rc == 0 and "17 runs in design.table; 6 done, 11 to run" in text
-    assert "forecast:" in text and "min on 2 job(s) (from 6 finished run(s)" in text
-    assert sorted(p for p in out.rglob("*")) == before
+    # run01 generated the study's first packing (packing_generated): left out of the basis
+    assert "forecast:" in text and "min on 2 job(s) (from 5 finished run(s)" in text
+    assert unchanged
+
+
+def test_plan_finds_runs_made_with_another_profile_preset(tmp_path, capsys):
+    """The jam study ran the standard profile's presets before 2026-12-21 g (the clumps at half
+    the step, Table 3 straw, no wedge rule): its table lines are the same, its defaults too,
+    only the profile's presets changed (batch.changed_params with the scene), so its runs are
+    not reused under today's profile."""
+    rc, text, unchanged = _plan_on_frozen(tmp_path, capsys, "standard_study_2026-12-18_jam")
+    assert rc == 0 and "0 done, 17 to run (6 of them finished with other parameters" in text
+    assert unchanged
 
 
 def test_the_heaps_relative_cost_follows_their_steps():
