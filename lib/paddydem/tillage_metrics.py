@@ -263,13 +263,12 @@ def soil_fate(pos0, pos1, bin_x, zone_x=None):
 # torque and power
 # ---------------------------------------------------------------------------------------------
 
-def _window_samples(t, values, window):
-    """(t, values) arrays of the finite samples with t in [window[0], window[1]]; NaN samples
-    (a shaft already lifted out of the bin) are left out."""
+def _window_mask(t, values, window):
+    """(t, values, mask) arrays: the mask picks the finite samples with t in [window[0],
+    window[1]]; NaN samples (a shaft already lifted out of the bin) are left out."""
     t = np.asarray(t, float)
     v = np.asarray(values, float)
-    sel = (t >= window[0]) & (t <= window[1]) & np.isfinite(v)
-    return t, v[sel]
+    return t, v, (t >= window[0]) & (t <= window[1]) & np.isfinite(v)
 
 
 def mean_power(t, soil_torque, omega, window):
@@ -286,12 +285,12 @@ def mean_power(t, soil_torque, omega, window):
     >>> mean_power(t, [-1, -1, -1, -3, -3, -3, -3], 2.0, (0.0, 5.0))
     (1.8, 3.6)
     """
-    t, x = _window_samples(t, soil_torque, window)
+    t, v, sel = _window_mask(t, soil_torque, window)
+    x = v[sel]
     if x.size < 2:
         raise ValueError(f"fewer than 2 torque samples in the window {window} (t {t.min() if t.size else None}"
                          f"..{t.max() if t.size else None})")
-    tw = t[(t >= window[0]) & (t <= window[1]) & np.isfinite(np.asarray(soil_torque, float))]
-    dt = np.diff(tw)
+    dt = np.diff(t[sel])
     if dt.size > 1 and np.ptp(dt) > 1e-6 * dt.mean():
         T = float(-np.average(x, weights=np.concatenate([dt[:1], dt])))
     else:
@@ -326,7 +325,8 @@ def torque_rattle(t, soil_torque, window):
     >>> round(torque_rattle(t, rattle, (0, 1)), 1)
     16.7
     """
-    _, x = _window_samples(t, soil_torque, window)
+    _, v, sel = _window_mask(t, soil_torque, window)
+    x = v[sel]
     if x.size < 3:
         return float("nan")         # no second difference: nothing to say
     mean = abs(float(x.mean()))

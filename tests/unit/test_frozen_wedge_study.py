@@ -37,7 +37,8 @@ def test_runs_without_a_wedge_event_are_the_heavy_straw_studys_bit_for_bit():
                 assert r["results"][k] == h["results"][k], (run, k)
             same.append(run)
         else:
-            assert wedged(r) or r["results"].get("unstable_rollbacks", []) or h["results"]["dt_retry_scale"] != 1.0
+            # a stubble taken out by the rule, or a rollback, changes the run from then on
+            assert r["results"]["power_total_0.9m_kW"] != h["results"]["power_total_0.9m_kW"], run
     assert len(same) == 11
 
 

@@ -28,8 +28,8 @@ class Checkpoints:
     so that the caller can keep a margin before the step at which a blow-up was seen (a pinch
     builds up over some steps before a body is fast enough to be caught). The newer checkpoints
     are dropped; the restored one stays, so a second blow-up can go back to it again. ``cost``
-    [s]: wall time spent saving and loading (measured: 0.19 s per save of a 2,000-sphere smoke
-    bin)."""
+    [s]: wall time spent saving and loading (measured: 0.06-0.2 s per save of a 2,000-sphere
+    smoke bin, ~0.5 s in the standard scene)."""
 
     def __init__(self, observers, rebind=None, depth=2):
         if depth < 1:
