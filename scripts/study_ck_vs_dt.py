@@ -1,6 +1,7 @@
 """Single-shaft shallow tiller (seed 001's CK) vs the biaxial deep tiller (DT) in the same soil bin.
 
     /usr/bin/python3 scripts/study_ck_vs_dt.py [--profile smoke|standard|paper] [-j 2]
+                                              [--study NAME] [--set NAME=VALUE ...]
 
 Runs both machines on the same packings (seeds 1..n), then sets burial rate, tillage depth, depth
 stability, flatness and power side by side as seed 001's Table 13 does in the field, with Fisher LSD
@@ -17,7 +18,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from paddydem import batch, fieldstats, paperdata, paths, tables  # noqa: E402
+from paddydem import batch, fieldstats, paperdata, paths, rsmstudy, tables  # noqa: E402
 
 RPM = 2 * np.pi / 60
 MACHINES = {
@@ -38,17 +39,19 @@ INDICATORS = [("straw_burial_rate_pct", "straw burial rate [%]", "burial_mean_pc
               ("power_total_0.9m_kW", "power scaled to 0.9 m [kW]", None, False)]
 
 
-def compare(df, profile):
+def compare(df, profile, overrides=None):
     """(comparison DataFrame, report lines) of collected CK / DT runs beside Table 13.
 
     ``df``: the study's responses (``description`` ``CK_s<seed>`` / ``DT_s<seed>``, result
     columns ``r.<indicator>``). Comparison columns: indicator, machine, mean, sd (ddof 1), n (runs
     with a value), letter (Fisher LSD at alpha 0.05 over the seeds as repeats; '' when a machine
-    has fewer than 2 values)."""
+    has fewer than 2 values). ``overrides``: the ``--set`` parameters, named in the report's title.
+    """
     df = df.copy()
     df["machine"] = df["description"].str.split("_").str[0]
     field = paperdata.load_table("table13_field").set_index("treatment")
-    out_rows, L = [], [f"# CK vs DT in the same soil bin (profile {profile}), beside seed 001 Table 13", "",
+    sets = "".join(f", {k} = {v}" for k, v in (overrides or {}).items())
+    out_rows, L = [], [f"# CK vs DT in the same soil bin (profile {profile}{sets}), beside seed 001 Table 13", "",
                        "Mean +- sd over packings (seeds); letters: Fisher LSD at alpha 0.05 over the seeds as repeats "
                        "(the seed's letters: field trial, n = 3 runs).", "",
                        "| indicator | CK (ours) | DT (ours) | CK (field) | DT (field) |", "|---|---|---|---|---|"]
@@ -80,7 +83,22 @@ def main(argv=None):
     ap.add_argument("--study", default=None, help="study name (default ck_vs_dt_<profile>)")
     ap.add_argument("--redo-stale", action="store_true", help="redo finished runs made with other "
                     "parameters (changed scene defaults); otherwise they stop the study")
+    ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="NAME=VALUE",
+                    help="a scene parameter fixed in every run of both machines, over the "
+                    "profile's (e.g. --set pan_thickness=0.15 for a deeper bin); checked "
+                    "against the scene's ranges")
     args = ap.parse_args(argv)
+    reserved = {k: "set per machine or for both by this comparison" for m in MACHINES.values()
+                for k in list(m) + list(COMMON)}
+    reserved["seed"] = "the packings are the repeats (seeds 1..n)"
+    try:
+        overrides = rsmstudy.check_overrides("tillage", rsmstudy.parse_overrides(args.overrides),
+                                             reserved)
+        if args.jobs < 1:
+            raise ValueError(f"-j {args.jobs}: must be >= 1")
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     study = args.study or f"ck_vs_dt_{args.profile}"
     out = paths.study_dir(study)
     rows = []
@@ -92,6 +110,7 @@ def main(argv=None):
             row.update(STRAW.get(args.profile, {}))
             row.update(COMMON)
             row.update(setting)
+            row.update(overrides)
             rows.append(row)
     columns = list(rows[0])
     tables.write(out / "compare.table", columns, rows, comment="CK vs DT, same packings (seed = packing)")
@@ -100,7 +119,7 @@ def main(argv=None):
                              redo_stale=args.redo_stale)
     except batch.STUDY_ERRORS as exc:
         return batch.report_error(exc)
-    out_rows, L = compare(df, args.profile)
+    out_rows, L = compare(df, args.profile, overrides)
     tables.atomic_write_text(out / "comparison.csv", out_rows.to_csv(index=False))
     tables.atomic_write_text(out / "report.md", "\n".join(L) + "\n")
     print(f"[ck_vs_dt] -> {out / 'report.md'}")

@@ -23,8 +23,8 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from paddydem import (batch, designs, paperdata, parameters, paths, plots, records,  # noqa: E402
-                      rsm, rsmstudy, tables, tillage_metrics as tm)
+from paddydem import (batch, designs, paperdata, paths, plots, records, rsm,  # noqa: E402
+                      rsmstudy, tables, tillage_metrics as tm)
 
 RPM = 2 * np.pi / 60
 FACTORS = [designs.Factor("rear_offset_z", 0.0, -0.08, "m", "A", "Ln, seed 001 Table 5 (0 .. -80 mm)"),
@@ -219,25 +219,12 @@ def main(argv=None):
     args = ap.parse_args(argv)
     prof = json.loads((paths.DATA / "tillage" / "study_profiles.json").read_text())[args.profile]
     try:
-        overrides = rsmstudy.parse_overrides(args.overrides)
         # checked here, before the study folder and its table are written
-        spec = parameters.scene_params("tillage")
-        design = {f.name for f in FACTORS}
-        for name, value in overrides.items():
-            if name in design:
-                raise ValueError(f"--set {name}: a factor of the Box-Behnken design (Table 5); "
-                                 "its levels are the design's")
-            if name == "seed":
-                raise ValueError("--set seed: the study gives every centre run its own packing "
-                                 "seed (1, 2, ...); it cannot be fixed")
-            if name not in spec:
-                raise ValueError(f"--set {name}: not a parameter of the tillage scene "
-                                 "(lib/paddydem/specs/tillage.py)")
-            if spec[name].kind == "int" and isinstance(value, float) and value.is_integer():
-                overrides[name] = value = int(value)
-            bad = spec[name].check(value)
-            if bad:
-                raise ValueError(f"--set {name}={value}: {bad} (lib/paddydem/specs/tillage.py)")
+        reserved = {f.name: "a factor of the Box-Behnken design (Table 5); its levels are the "
+                    "design's" for f in FACTORS}
+        reserved["seed"] = "the study gives every centre run its own packing seed (1, 2, ...)"
+        overrides = rsmstudy.check_overrides("tillage", rsmstudy.parse_overrides(args.overrides),
+                                             reserved)
         if args.jobs is not None and args.jobs < 1:
             raise ValueError(f"-j {args.jobs}: must be >= 1")
         prof["fixed"].update(overrides)

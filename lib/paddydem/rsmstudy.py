@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from paddydem import desirability, designs, rsm, tables
+from paddydem import desirability, designs, parameters, rsm, tables
 
 
 @dataclass(frozen=True)
@@ -87,6 +87,41 @@ def parse_overrides(items):
             out[name] = float(raw)
         except ValueError:
             out[name] = raw
+    return out
+
+
+def check_overrides(scene, overrides, reserved=None):
+    """``overrides`` ({name: value}, from :func:`parse_overrides`) checked against the parameters
+    of ``scene`` (``lib/paddydem/specs/<scene>.py``): known names, ranges and kinds (a whole
+    number given for an integer parameter becomes an int). ``reserved``: {name: why} for the
+    parameters the study sets itself (its factors, its packing seeds). Returns the checked dict;
+    a bad item raises ValueError with a one-line message naming it.
+
+    >>> check_overrides("tillage", {"front_depth": 0.13, "frame": 0.0})
+    {'front_depth': 0.13, 'frame': 0}
+    >>> check_overrides("tillage", {"depth": 0.5})
+    Traceback (most recent call last):
+    ...
+    ValueError: --set depth=0.5: is outside [0.03, 0.3] m (lib/paddydem/specs/tillage.py)
+    >>> check_overrides("tillage", {"seed": 3.0}, reserved={"seed": "each run has its own packing"})
+    Traceback (most recent call last):
+    ...
+    ValueError: --set seed: each run has its own packing; it cannot be fixed
+    """
+    spec = parameters.scene_params(scene)
+    out = {}
+    for name, value in overrides.items():
+        if name in (reserved or {}):
+            raise ValueError(f"--set {name}: {reserved[name]}; it cannot be fixed")
+        if name not in spec:
+            raise ValueError(f"--set {name}: not a parameter of the {scene} scene "
+                             f"(lib/paddydem/specs/{scene}.py)")
+        if spec[name].kind == "int" and isinstance(value, float) and value.is_integer():
+            value = int(value)
+        bad = spec[name].check(value)
+        if bad:
+            raise ValueError(f"--set {name}={value}: {bad} (lib/paddydem/specs/{scene}.py)")
+        out[name] = value
     return out
 
 

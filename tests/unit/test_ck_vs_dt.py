@@ -49,3 +49,46 @@ def test_frozen_study_with_the_jam_guard(load_script):
     # no shaft rattled with the guard on
     rattle = df.filter(like="r.torque_rattle_").to_numpy(dtype=float)
     assert np.nanmax(rattle) < 2.0
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--set", "pan_thickness=0.5"], "--set pan_thickness=0.5: is outside [0.0, 0.3] m"),
+    (["--set", "n_shafts=2"], "--set n_shafts: set per machine or for both by this comparison"),
+    (["--set", "forward_speed=0.9"], "--set forward_speed: set per machine or for both"),
+    (["--set", "seed=4"], "--set seed: the packings are the repeats"),
+    (["--set", "no_such_knob=1"], "--set no_such_knob: not a parameter of the tillage scene"),
+    (["-j", "0"], "-j 0: must be >= 1"),
+])
+def test_a_bad_option_stops_the_comparison_before_anything_is_written(argv, message, tmp_path,
+                                                                      monkeypatch, capsys,
+                                                                      load_script):
+    from paddydem import paths
+    monkeypatch.setattr(paths, "OUT", tmp_path / "out")
+    assert load_script("study_ck_vs_dt").main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0], err
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_set_parameters_are_in_every_run_and_in_the_title(load_script, tmp_path, monkeypatch):
+    """--set goes into both machines' table lines (checked, an int parameter as an int) and the
+    report's title; the runs themselves are stopped at the batch (nothing runs here)."""
+    from paddydem import batch, paths, records, tables
+    monkeypatch.setattr(paths, "OUT", tmp_path / "out")
+    mod = load_script("study_ck_vs_dt")
+    seen = {}
+
+    def no_run(scene, table, study, **kw):
+        seen["rows"] = [r for _, r in tables.validate(table, scene)]
+        raise records.IncompleteStudy("stopped by the test")
+    monkeypatch.setattr(batch, "run_study", no_run)
+    monkeypatch.setattr(batch, "report_error", lambda exc: 1)
+    assert mod.main(["--profile", "standard", "--set", "pan_thickness=0.15",
+                     "--set", "snapshots=0"]) == 1
+    rows = seen["rows"]
+    assert len(rows) == 6 and {r["pan_thickness"] for r in rows} == {0.15}
+    assert {r["snapshots"] for r in rows} == {0} and isinstance(rows[0]["snapshots"], int)
+    assert {r["n_shafts"] for r in rows} == {1, 2}
+    _, lines = mod.compare(pd.DataFrame({"description": ["CK_s1", "DT_s1"]}), "standard",
+                           {"pan_thickness": 0.15})
+    assert lines[0].startswith("# CK vs DT in the same soil bin (profile standard, pan_thickness = 0.15)")
