@@ -37,6 +37,10 @@ INDICATORS = [("straw_burial_rate_pct", "straw burial rate [%]", "burial_mean_pc
               ("depth_stability_loosened_pct", "depth stability, bonds lost [%]", "depth_stability_pct", True),
               ("flatness_mm", "surface flatness [mm]", "flatness", False),
               ("power_total_0.9m_kW", "power scaled to 0.9 m [kW]", None, False)]
+# Table 13 prints its flatness (3.22 / 2.80) under "mm", but Eq. (4) defines K in cm and the
+# abstract and §6 give "2.80 cm" (data/paper/README.md, Table 13 remark 3): the field column is
+# shown in mm, x 10, beside ours
+FIELD_SCALE = {"flatness": 10.0}
 
 
 def compare(df, profile, overrides=None):
@@ -71,8 +75,11 @@ def compare(df, profile, overrides=None):
             cells.append(f"{g.mean():.2f} +- {g.std(ddof=1) if len(g) > 1 else 0:.2f} {letters[m]}" if len(g) else "n/a")
             out_rows.append({"indicator": col, "machine": m, "mean": g.mean() if len(g) else np.nan,
                              "sd": g.std(ddof=1) if len(g) > 1 else np.nan, "n": len(g), "letter": letters[m]})
-        fc = [f"{field.loc[m, field_col]}" if field_col else "" for m in MACHINES]
+        fc = [(f"{field.loc[m, field_col] * FIELD_SCALE[field_col]:g}" if field_col in FIELD_SCALE
+               else f"{field.loc[m, field_col]}") if field_col else "" for m in MACHINES]
         L.append(f"| {label} | {cells[0]} | {cells[1]} | {fc[0]} | {fc[1]} |")
+    L += ["", "Field flatness: Table 13 prints 3.22 / 2.80 under \"mm\", but Eq. (4) defines K in cm "
+          "and the abstract gives 2.80 cm; shown here in mm (x 10; data/paper/README.md)."]
     return pd.DataFrame(out_rows), L
 
 

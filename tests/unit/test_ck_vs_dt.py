@@ -44,8 +44,14 @@ def test_frozen_study_with_the_jam_guard(load_script):
     assert p.loc["CK", "letter"] != p.loc["DT", "letter"]
     d = rows[rows.indicator == "tillage_depth_loosened_mm"].set_index("machine")
     assert d.loc["CK", "mean"] == pytest.approx(142.86, abs=0.01) and d.loc["DT", "letter"] == "a"
-    # the frozen report is what compare() writes from the frozen records
-    assert (frozen / "report.md").read_text().splitlines() == lines
+    # the frozen report is what compare() writes from the frozen records, but for the field's
+    # flatness: Table 13's 3.22 / 2.80 printed as they stand then, in mm (x 10) since 2026-12-21 h
+    old = (frozen / "report.md").read_text().splitlines()
+    flat = [i for i, l in enumerate(lines) if l.startswith("| surface flatness")]
+    assert len(flat) == 1 and lines[flat[0]].endswith("| 32.2 | 28 |")
+    assert old[flat[0]] == lines[flat[0]].replace("| 32.2 | 28 |", "| 3.22 | 2.8 |")
+    assert old[:flat[0]] + old[flat[0] + 1:] == lines[:flat[0]] + lines[flat[0] + 1:len(old)]
+    assert "Eq. (4) defines K in cm" in lines[-1]
     # no shaft rattled with the guard on
     rattle = df.filter(like="r.torque_rattle_").to_numpy(dtype=float)
     assert np.nanmax(rattle) < 2.0
