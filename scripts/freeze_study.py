@@ -3,7 +3,8 @@
     /usr/bin/python3 scripts/freeze_study.py out/STUDY data/tillage/NAME [--records]
 
 Copies the study's tables and analysis (design.table, pending.table, responses.csv, summary.json,
-report.md, anova_*.md; compare.table and comparison.csv of CK vs DT) when they exist and, with ``--records``, every finished run's
+report.md, anova_*.md; compare.table and comparison.csv of CK vs DT; verify.table of a
+study's verification runs) when they exist and, with ``--records``, every finished run's
 ``record.json`` (parameters, results, provenance; not its large files) under ``runs/<run>/``.
 A study cut short can be resumed from such a freeze on another checkout: copy ``runs/`` back to
 ``out/STUDY/runs/`` and run the study's command again (finished runs are not redone,
@@ -19,7 +20,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "lib"))
 from paddydem import records  # noqa: E402
 
 TABLES = ("design.table", "design_coded.csv", "pending.table", "responses.csv", "summary.json",
-          "report.md", "compare.table", "comparison.csv")     # the last two: study_ck_vs_dt.py
+          "report.md", "compare.table", "comparison.csv",      # these two: study_ck_vs_dt.py
+          "verify.table")                                       # a <study>_verify sub-study
 
 
 def freeze(study_dir, dest, with_records=False):

@@ -56,7 +56,10 @@ def surfaces_figure(fits, factors, path, title="", n=41):
             xq = fq.low + (Q + 1) / 2 * (fq.high - fq.low)
             ax = axes[i, j]
             cs = ax.contourf(xp, xq, Z, levels=12, cmap="viridis")
-            ax.contour(xp, xq, Z, levels=6, colors="k", linewidths=0.4)
+            if np.ptp(Z) > 1e-12 * max(1.0, float(np.abs(Z).max())):
+                ax.contour(xp, xq, Z, levels=6, colors="k", linewidths=0.4)
+            else:       # a reduced model with no term in these factors (the mean): no lines
+                ax.set_title(f"{name} flat: {float(Z.mean()):.4g}", fontsize=8)
             fig.colorbar(cs, ax=ax, label=name)
             ax.set(xlabel=f"{fp.name} [{fp.unit}]", ylabel=f"{fq.name} [{fq.unit}]")
     if title:
