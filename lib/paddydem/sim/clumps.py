@@ -73,26 +73,40 @@ def straw_count(area_m2, fraction):
     return int(round(STRAW_PER_M2 * area_m2 * fraction))
 
 
-def place_straw(n, x_range, y_range, obstacles, rng, gap=0.0005, max_layers=6):
-    """Non-overlapping straw poses [(centre (3,), yaw)] lying on the soil.
+def place_straw(n, x_range, y_range, obstacles, rng, gap=0.0005, max_layers=6, attempts=50):
+    """Non-overlapping straw poses [(centre (3,), yaw)] lying on the soil: all ``n`` of them.
 
     ``obstacles``: array (m, 4) of spheres (x, y, z, r) already in the scene (soil, stubble).
     Each straw gets the lowest height at which none of its 21 members overlaps an obstacle
     (exact sphere-sphere test over the obstacles within reach) plus ``gap``; a straw that would
     overlap an earlier straw is lifted one straw diameter (up to ``max_layers``): straw piles up
-    as it does under a heavy load."""
+    as it does under a heavy load. A straw that finds no free layer in ``attempts`` draws of its
+    place is laid on the pile at the draw where it rests lowest: on the highest member of an
+    earlier straw under it, in exact sphere contact plus ``gap``. Before 2026-12-21 h such a
+    straw was left out: at the seed's full load (the paper profile) a quarter of the straw was
+    missing, silently. Below ~0.3 of that load no straw gets there, and the poses are those of
+    the code before, bit for bit (tests/unit/test_straw_placement.py).
+
+    >>> rng = np.random.default_rng(1)
+    >>> soil = np.array([[x, y, 0.0, 0.01] for x in np.arange(0.0, 0.1, 0.02)
+    ...                  for y in np.arange(0.0, 0.1, 0.02)])
+    >>> poses = place_straw(40, (0.0, 0.1), (0.0, 0.1), soil, rng)   # ~8 straw layers' worth
+    >>> len(poses), bool(straw_clearance(poses) >= 2 * STRAW_R)
+    (40, True)
+    """
     from scipy.spatial import cKDTree
     tpl, r = straw_template()
     half = 0.5 * STRAW_L
     obs = np.asarray(obstacles, float).reshape(-1, 4)
     tree = cKDTree(obs[:, :2])
     reach = float(obs[:, 3].max()) + r
-    placed, out = [], []
+    placed, heights, out = [], [], []
     cell = STRAW_L
     grid = {}
+    clear = 2 * r + gap
     for _ in range(n):
-        ok = False
-        for attempt in range(50):
+        ok, lowest = False, None
+        for attempt in range(attempts):
             yaw = rng.uniform(0, math.pi)
             c, s = math.cos(yaw), math.sin(yaw)
             ex, ey = abs(c) * (half - r) + r, abs(s) * (half - r) + r
@@ -109,21 +123,51 @@ def place_straw(n, x_range, y_range, obstacles, rng, gap=0.0005, max_layers=6):
             z0 += gap
             key = (int(x // cell), int(y // cell))
             near = [j for dx in (-1, 0, 1) for dy in (-1, 0, 1) for j in grid.get((key[0] + dx, key[1] + dy), ())]
+            # straws lie level, so a neighbour j is cleared at height z iff its nearest member
+            # pair in plan (squared distance m_j) has m_j + (z - z_j)^2 >= clear^2: the same
+            # test, in the same floating-point operations, as the 3-D distance of every member
+            # pair, done once per draw instead of once per layer and neighbour
+            if near:
+                others = np.concatenate([placed[j] for j in near])
+                ddx = mem[:, None, 0] - others[None, :, 0]
+                ddy = mem[:, None, 1] - others[None, :, 1]
+                m = (ddx * ddx + ddy * ddy).reshape(len(mem), len(near), -1).min(axis=(0, 2))
+                zj = np.array([heights[j] for j in near])
             for layer in range(max_layers):
-                z = z0 + layer * (2 * r + gap)
-                pts = np.column_stack([mem, np.full(len(mem), z)])
-                if all(np.min(np.linalg.norm(pts[:, None, :] - placed[j][None, :, :], axis=2)) >= 2 * r + gap
-                       for j in near):
+                z = z0 + layer * clear
+                dz = z - zj if near else None
+                if not near or np.sqrt(np.min(m + dz * dz)) >= clear:
                     ok = True
                     break
             if ok:
                 break
+            # no free layer here: where would it rest on the pile (highest member under it)?
+            # (1e-9 m above the contact: rounding cannot leave an overlap)
+            under = m < clear * clear
+            rest = max(z0, float(np.max(zj[under] + np.sqrt(clear * clear - m[under]))) + 1e-9)
+            if lowest is None or rest < lowest[0]:
+                lowest = (rest, x, y, yaw, mem, key)
         if not ok:
-            continue
+            z, x, y, yaw, mem, key = lowest
         grid.setdefault(key, []).append(len(placed))
-        placed.append(pts)
+        placed.append(np.column_stack([mem, np.full(len(mem), z)]))
+        heights.append(z)
         out.append((np.array([x, y, z]), yaw))
     return out
+
+
+def straw_clearance(poses):
+    """Smallest distance [m] between member centres of two different straws of ``poses``
+    (:func:`place_straw`'s output): >= 2 STRAW_R means no two straws overlap."""
+    tpl, _ = straw_template()
+    pts = [np.column_stack([c[0] + math.cos(yaw) * tpl[:, 0], c[1] + math.sin(yaw) * tpl[:, 0],
+                            np.full(len(tpl), c[2])]) for c, yaw in poses]
+    best = math.inf
+    for i in range(len(pts)):
+        for j in range(i + 1, len(pts)):
+            best = min(best, float(np.min(np.linalg.norm(pts[i][:, None, :] - pts[j][None, :, :],
+                                                         axis=2))))
+    return best
 
 
 def add_straw(poses, material, color=(0.9, 0.8, 0.1), inertia_floor=0.0):

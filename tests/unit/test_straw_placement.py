@@ -1,0 +1,61 @@
+"""clumps.place_straw (plain numpy/scipy, no YADE): every straw asked for is placed, none overlaps
+another, and the standard profile's poses are those of the code before 2026-12-21 h (reference
+values: tests/reference/straw_poses_before_2026-12-21h.py, which runs the old code from git)."""
+import importlib.util
+
+import numpy as np
+import pytest
+
+from paddydem import paths
+from paddydem.sim import clumps
+
+spec = importlib.util.spec_from_file_location(
+    "ref", paths.ROOT / "tests" / "reference" / "straw_poses_before_2026-12-21h.py")
+
+
+def soil(L, W, seed=1):
+    """The reference script's bed (rough top, spheres r 8-12 mm on a 20 mm grid)."""
+    rng = np.random.default_rng(seed)
+    xs, ys = np.meshgrid(np.arange(0, L, 0.02) + 0.01, np.arange(0, W, 0.02) + 0.01)
+    return np.column_stack([xs.ravel(), ys.ravel(), 0.21 + rng.uniform(0, 0.01, xs.size),
+                            rng.uniform(0.008, 0.012, xs.size)])
+
+
+def test_the_standard_load_is_placed_as_before():
+    n = clumps.straw_count(0.9 * 0.15, 0.1)
+    poses = clumps.place_straw(n, (0.2, 1.1), (0, 0.15), soil(1.2, 0.15), np.random.default_rng(1))
+    assert n == len(poses) == 93
+    # bit for bit the old code's poses (printed by the reference script)
+    assert float(sum(p[0].sum() + p[1] for p in poses)) == 238.01565793258013
+    assert poses[-1][0].tolist() == [0.7530393923496265, 0.024217147159490485, 0.22818922140674466]
+    assert poses[-1][1] == 2.911644415038536
+
+
+def test_the_full_load_is_placed_whole_without_overlaps():
+    """At the seed's full load the old code placed 68 of 99 straws on 0.12 m x 0.12 m (reference
+    script); now all are placed, and none overlaps another or the soil."""
+    bed = soil(0.12, 0.12)
+    n = clumps.straw_count(0.12 * 0.12, 1.0)
+    poses = clumps.place_straw(n, (0, 0.12), (0, 0.12), bed, np.random.default_rng(1))
+    assert n == len(poses) == 99
+    assert clumps.straw_clearance(poses) >= 2 * clumps.STRAW_R
+    tpl, r = clumps.straw_template()
+    for c, yaw in poses:
+        m = np.column_stack([c[0] + np.cos(yaw) * tpl[:, 0], c[1] + np.sin(yaw) * tpl[:, 0],
+                             np.full(len(tpl), c[2])])
+        d = np.linalg.norm(m[:, None, :] - bed[None, :, :3], axis=2)
+        assert (d >= bed[None, :, 3] + r).all()
+    z = np.array([c[2] for c, _ in poses]) - 0.235        # above the bed's highest tops [m]
+    assert np.median(z) < 4 * 2 * r and z.max() < 12 * 2 * r
+
+
+def test_a_straw_with_no_free_layer_rests_on_the_pile_in_contact():
+    """One layer and 3 draws allowed: the straws that find no free place are laid on the pile,
+    touching the straw under them (the gap apart), none overlapping."""
+    bed = np.array([[0.05, 0.05, -1.0, 0.001]])        # no soil within reach: z0 is the gap
+    poses = clumps.place_straw(30, (0, 0.1), (0, 0.1), bed, np.random.default_rng(5),
+                               max_layers=1, attempts=3)
+    z = np.array([c[2] for c, _ in poses])
+    assert len(poses) == 30 and (z > 0.0005 + 1e-6).sum() >= 10        # many on the pile
+    gap = clumps.straw_clearance(poses) - 2 * clumps.STRAW_R
+    assert 0.0005 - 1e-8 <= gap <= 0.0005 + 1e-6
