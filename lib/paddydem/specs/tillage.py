@@ -14,7 +14,8 @@ shaft) of a 1.5 m bin, closed entry, a tenth of the straw load on x 0.2-1.1 m, m
 torque windows from x = 0.4 m, the front shaft at 130 mm, the soil's time step for the clumps
 with the straw's mass x4 and the jam guard's wedge rule at 20 ms (docs/tillage.md); 'smoke' = one
 shaft in a 0.6 m bin, no straw (tests, < 60 s);
-'paper' = the seed's full 4 m x 1 m bin with 0.9 m shafts (hours; not run here).
+'paper' = the seed's full 4 m x 1 m bin with 0.9 m shafts, the seed's whole straw load, measured
+zone and torque windows from x = 0.4 m (hours a run; built and stepped here, not run through).
 """
 import json
 
@@ -58,8 +59,10 @@ PROFILES = {
                  "window_start_x": 0.4, "front_depth": 0.13},
     "smoke": {"n_shafts": 1, "length": 0.6, "width": 0.15, "straw_load_fraction": 0.0,
               "stubble": 0, "frame": 0, "snapshots": 0},
+    # zone_start 0.4 as in the standard bin (the closed entry's first 0.4 m is not steady;
+    # missing here before 2026-12-21 h, when no paper run had been made)
     "paper": {"length": 4.0, "width": 0.9, "straw_load_fraction": 1.0, "stubble": 1,
-              "entry_wall": 1, "window_start_x": 0.4, "front_depth": 0.13},
+              "entry_wall": 1, "window_start_x": 0.4, "zone_start": 0.4, "front_depth": 0.13},
 }
 
 
