@@ -98,3 +98,26 @@ def test_the_set_parameters_are_in_every_run_and_in_the_title(load_script, tmp_p
     _, lines = mod.compare(pd.DataFrame({"description": ["CK_s1", "DT_s1"]}), "standard",
                            {"pan_thickness": 0.15})
     assert lines[0].startswith("# CK vs DT in the same soil bin (profile standard, pan_thickness = 0.15)")
+
+
+def test_frozen_study_at_todays_standard_profile(load_script):
+    """CK vs DT at the standard profile of 2026-12-21 g (data/tillage/ck_vs_dt_standard_2026-12-21_wedge/):
+    the report is compare()'s, DT takes ~3.6x CK's power, and run by run the power is within a
+    few per cent of the jam study's on the same packings."""
+    from paddydem import paths
+    mod = load_script("study_ck_vs_dt")
+    til = paths.ROOT / "data" / "tillage"
+    frozen = til / "ck_vs_dt_standard_2026-12-21_wedge"
+    df = pd.read_csv(frozen / "responses.csv")
+    assert (df["status"] == "ok").all() and len(df) == 6
+    assert (df["r.eff.clump_dt_scale"] == 1.0).all() and (df["r.eff.stubble_wedge_time"] == 0.02).all()
+    rows, lines = mod.compare(df, "standard")
+    assert (frozen / "report.md").read_text().splitlines() == lines
+    p = rows[rows.indicator == "power_total_0.9m_kW"].set_index("machine")
+    assert p.loc["DT", "mean"] / p.loc["CK", "mean"] == pytest.approx(3.63, abs=0.01)
+    assert p.loc["CK", "letter"] != p.loc["DT", "letter"]
+    d = rows[rows.indicator == "tillage_depth_loosened_mm"].set_index("machine")
+    assert d.loc["CK", "mean"] < 150 < 215 < d.loc["DT", "mean"] < 220      # the 220 mm bed
+    jam = pd.read_csv(til / "ck_vs_dt_standard_2026-12-18_jam" / "responses.csv").set_index("description")
+    ratio = df.set_index("description")["r.power_total_0.9m_kW"] / jam["r.power_total_0.9m_kW"]
+    assert ratio.between(0.93, 1.04).all()
