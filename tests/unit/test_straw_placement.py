@@ -59,3 +59,17 @@ def test_a_straw_with_no_free_layer_rests_on_the_pile_in_contact():
     assert len(poses) == 30 and (z > 0.0005 + 1e-6).sum() >= 10        # many on the pile
     gap = clumps.straw_clearance(poses) - 2 * clumps.STRAW_R
     assert 0.0005 - 1e-8 <= gap <= 0.0005 + 1e-6
+
+
+def test_the_paper_profile_was_built_with_the_seeds_whole_straw_load():
+    """The frozen build of the paper profile (data/tillage/paper_build_2026-12-21/): every straw
+    of the seed's load on the 4 m x 0.9 m bin was placed."""
+    from paddydem.records import study_records
+    rec = study_records(paths.DATA / "tillage" / "paper_build_2026-12-21")["paper_build"]
+    res = rec["results"]
+    assert rec["status"] == "ok" and res["eff.length"] == 4.0 and res["eff.width"] == 0.9
+    assert res["n_straw"] == clumps.straw_count(4.0 * 0.9, 1.0) == 24780
+    # every sphere accounted for: soil, 21 per straw, the reduced root stubble's members
+    stubble_members = len(clumps.stubble_template()[0])
+    assert res["n_spheres"] == (res["n_soil"] + clumps.STRAW_N * res["n_straw"]
+                                + stubble_members * res["n_stubble"]) == 613023

@@ -460,7 +460,7 @@ def _run_once(params, run_rec, dt_scale=1.0, rollbacks_allowed=0):
     x_last_end = shaft_specs[-1][1] + v * t_end
     zone = (p["zone_start"], min(L - 0.05, x_last_end - R - 0.05))
     if zone[1] - zone[0] <= 0.1:
-        echo(f"[tillage] warning: measured zone {zone[0]:.2f}-{zone[1]:.2f} m is shorter than 0.1 m: "
+        echo(f"[tillage] warning: measured zone from x = {zone[0]:.2f} to {zone[1]:.2f} m is shorter than 0.1 m: "
              "no burial, flatness or depth (longer bin or smaller zone_start)")
     res = {"n_soil": len(soil["ids"]), "n_pan": len(soil["pan_ids"]), "n_straw": len(straw_groups),
            "n_straw_hinges": len(straw_joints),
