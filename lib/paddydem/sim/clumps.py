@@ -124,9 +124,10 @@ def place_straw(n, x_range, y_range, obstacles, rng, gap=0.0005, max_layers=6, a
             key = (int(x // cell), int(y // cell))
             near = [j for dx in (-1, 0, 1) for dy in (-1, 0, 1) for j in grid.get((key[0] + dx, key[1] + dy), ())]
             # straws lie level, so a neighbour j is cleared at height z iff its nearest member
-            # pair in plan (squared distance m_j) has m_j + (z - z_j)^2 >= clear^2: the same
-            # test, in the same floating-point operations, as the 3-D distance of every member
-            # pair, done once per draw instead of once per layer and neighbour
+            # pair in plan (squared distance m_j) has sqrt(m_j + (z - z_j)^2) >= clear: the
+            # decision of the 3-D distance of every member pair (dx^2 + dy^2 + dz^2, and rounding
+            # is monotonic, so taking the minimum before adding dz^2 changes nothing), made once
+            # per draw instead of once per layer and neighbour
             if near:
                 others = np.concatenate([placed[j] for j in near])
                 ddx = mem[:, None, 0] - others[None, :, 0]
