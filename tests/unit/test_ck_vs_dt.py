@@ -121,3 +121,26 @@ def test_frozen_study_at_todays_standard_profile(load_script):
     jam = pd.read_csv(til / "ck_vs_dt_standard_2026-12-18_jam" / "responses.csv").set_index("description")
     ratio = df.set_index("description")["r.power_total_0.9m_kW"] / jam["r.power_total_0.9m_kW"]
     assert ratio.between(0.93, 1.04).all()
+
+
+def test_the_deeper_bin_unclips_dts_depth_but_not_its_power(load_script):
+    """CK vs DT with the plow pan 150 mm (data/tillage/ck_vs_dt_deep_2026-12-21/) against the
+    220 mm bed of the same day, paired by packing seed: DT's bonds-lost depth rises ~9 % (it was
+    bounded by the floor 10 mm below its tips), CK's does not, and neither power changes by
+    more than a few per cent."""
+    from paddydem import paths
+    mod = load_script("study_ck_vs_dt")
+    til = paths.ROOT / "data" / "tillage"
+    deep = pd.read_csv(til / "ck_vs_dt_deep_2026-12-21" / "responses.csv").set_index("description")
+    flat = pd.read_csv(til / "ck_vs_dt_standard_2026-12-21_wedge" / "responses.csv").set_index("description")
+    assert (deep["status"] == "ok").all() and (deep["p.pan_thickness"] == 0.15).all()
+    _, lines = mod.compare(deep.reset_index(), "standard", {"pan_thickness": 0.15})
+    frozen = (til / "ck_vs_dt_deep_2026-12-21" / "report.md").read_text().splitlines()
+    assert frozen == lines and "pan_thickness = 0.15" in lines[0]
+    depth = deep["r.tillage_depth_loosened_mm"] / flat["r.tillage_depth_loosened_mm"]
+    dt = [d for d in deep.index if d.startswith("DT")]
+    ck = [d for d in deep.index if d.startswith("CK")]
+    assert depth[dt].between(1.07, 1.11).all() and depth[ck].between(0.95, 1.0).all()
+    assert (deep.loc[dt, "r.tillage_depth_loosened_mm"] > 230).all()
+    power = deep["r.power_total_0.9m_kW"] / flat["r.power_total_0.9m_kW"]
+    assert power.between(0.93, 1.04).all()
