@@ -15,7 +15,8 @@ torque windows from x = 0.4 m, the front shaft at 130 mm, the soil's time step f
 with the straw's mass x4 and the jam guard's wedge rule at 20 ms (docs/tillage.md); 'smoke' = one
 shaft in a 0.6 m bin, no straw (tests, < 60 s);
 'paper' = the seed's full 4 m x 1 m bin with 0.9 m shafts, the seed's whole straw load, measured
-zone and torque windows from x = 0.4 m (hours a run; built and stepped here, not run through).
+zone and torque windows from x = 0.4 m (~5 days a run on one thread: built and stepped here,
+not run through; data/tillage/paper_build_2026-12-21/).
 """
 import json
 
