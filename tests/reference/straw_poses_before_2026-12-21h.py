@@ -9,19 +9,9 @@ seed's full load on 0.12 m x 0.12 m, how many of the straws the old code placed.
 """
 import importlib.util
 import subprocess
-import sys
 import tempfile
 
 import numpy as np
-
-old_src = subprocess.run(["git", "show", "9d8ac11:lib/paddydem/sim/clumps.py"], check=True,
-                         capture_output=True, text=True).stdout
-with tempfile.NamedTemporaryFile("w", suffix=".py", delete=False) as f:
-    f.write(old_src)
-spec = importlib.util.spec_from_file_location("clumps_old", f.name)
-old = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(old)
-sys.path.insert(0, "lib")
 
 
 def soil(L, W, seed=1):
@@ -32,7 +22,20 @@ def soil(L, W, seed=1):
                             rng.uniform(0.008, 0.012, xs.size)])
 
 
+def old_clumps(commit="9d8ac11"):
+    """``lib/paddydem/sim/clumps.py`` as it was at ``commit``, as a module (from git)."""
+    src = subprocess.run(["git", "show", f"{commit}:lib/paddydem/sim/clumps.py"], check=True,
+                         capture_output=True, text=True).stdout
+    with tempfile.NamedTemporaryFile("w", suffix=".py", delete=False) as f:
+        f.write(src)
+    spec = importlib.util.spec_from_file_location("clumps_old", f.name)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
 if __name__ == "__main__":
+    old = old_clumps()
     n = old.straw_count(0.9 * 0.15, 0.1)
     a = old.place_straw(n, (0.2, 1.1), (0, 0.15), soil(1.2, 0.15), np.random.default_rng(1))
     print(n, len(a), repr(float(sum(p[0].sum() + p[1] for p in a))),

@@ -9,16 +9,13 @@ import pytest
 from paddydem import paths
 from paddydem.sim import clumps
 
-spec = importlib.util.spec_from_file_location(
-    "ref", paths.ROOT / "tests" / "reference" / "straw_poses_before_2026-12-21h.py")
-
-
-def soil(L, W, seed=1):
-    """The reference script's bed (rough top, spheres r 8-12 mm on a 20 mm grid)."""
-    rng = np.random.default_rng(seed)
-    xs, ys = np.meshgrid(np.arange(0, L, 0.02) + 0.01, np.arange(0, W, 0.02) + 0.01)
-    return np.column_stack([xs.ravel(), ys.ravel(), 0.21 + rng.uniform(0, 0.01, xs.size),
-                            rng.uniform(0.008, 0.012, xs.size)])
+# the reference script's bed (importing it runs nothing: its old code is loaded from git only
+# when it runs as a script)
+_spec = importlib.util.spec_from_file_location(
+    "straw_reference", paths.ROOT / "tests" / "reference" / "straw_poses_before_2026-12-21h.py")
+_reference = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_reference)
+soil = _reference.soil
 
 
 def test_the_standard_load_is_placed_as_before():

@@ -100,7 +100,7 @@ def place_straw(n, x_range, y_range, obstacles, rng, gap=0.0005, max_layers=6, a
     obs = np.asarray(obstacles, float).reshape(-1, 4)
     tree = cKDTree(obs[:, :2])
     reach = float(obs[:, 3].max()) + r
-    placed, heights, out = [], [], []
+    placed, out = [], []
     cell = STRAW_L
     grid = {}
     clear = 2 * r + gap
@@ -133,7 +133,7 @@ def place_straw(n, x_range, y_range, obstacles, rng, gap=0.0005, max_layers=6, a
                 ddx = mem[:, None, 0] - others[None, :, 0]
                 ddy = mem[:, None, 1] - others[None, :, 1]
                 m = (ddx * ddx + ddy * ddy).reshape(len(mem), len(near), -1).min(axis=(0, 2))
-                zj = np.array([heights[j] for j in near])
+                zj = np.array([placed[j][0, 2] for j in near])     # each lies level
             for layer in range(max_layers):
                 z = z0 + layer * clear
                 dz = z - zj if near else None
@@ -152,7 +152,6 @@ def place_straw(n, x_range, y_range, obstacles, rng, gap=0.0005, max_layers=6, a
             z, x, y, yaw, mem, key = lowest
         grid.setdefault(key, []).append(len(placed))
         placed.append(np.column_stack([mem, np.full(len(mem), z)]))
-        heights.append(z)
         out.append((np.array([x, y, z]), yaw))
     return out
 
