@@ -78,7 +78,8 @@ def compare(df, profile, overrides=None):
         fc = [(f"{field.loc[m, field_col] * FIELD_SCALE[field_col]:g}" if field_col in FIELD_SCALE
                else f"{field.loc[m, field_col]}") if field_col else "" for m in MACHINES]
         L.append(f"| {label} | {cells[0]} | {cells[1]} | {fc[0]} | {fc[1]} |")
-    L += ["", "Field flatness: Table 13 prints 3.22 / 2.80 under \"mm\", but Eq. (4) defines K in cm "
+    printed = " / ".join(f"{field.loc[m, 'flatness']:.2f}" for m in MACHINES)
+    L += ["", f"Field flatness: Table 13 prints {printed} under \"mm\", but Eq. (4) defines K in cm "
           "and the abstract gives 2.80 cm; shown here in mm (x 10; data/paper/README.md)."]
     return pd.DataFrame(out_rows), L
 

@@ -22,3 +22,21 @@ def load_script():
         spec.loader.exec_module(mod)
         return mod
     return load
+
+
+@pytest.fixture
+def refused(tmp_path, monkeypatch, capsys, load_script):
+    """Fixture: ``refused(script, argv)`` runs ``scripts/<script>.py``'s ``main(argv)`` with out/
+    in a temporary folder, asserts that it refuses before anything is written (exit 2, exactly
+    one line on stderr, no out/ folder made) and returns that line."""
+    from paddydem import paths
+    out = tmp_path / "out"
+    monkeypatch.setattr(paths, "OUT", out)
+
+    def run(script, argv):
+        assert load_script(script).main(argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1, err
+        assert not out.exists()
+        return err[0]
+    return run

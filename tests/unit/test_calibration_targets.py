@@ -17,13 +17,8 @@ from paddydem import calibration, paths
     (["--target-shear", "5e7:1,1e5:2"], "normal stress 5e+07 Pa outside the allowed range [1000, 1e+06]"),
     (["--target-shear", "5e4:1,5e4:2"], "normal stress 50000 Pa given twice"),
 ])
-def test_a_bad_target_stops_the_study_before_it_starts(argv, message, tmp_path, monkeypatch,
-                                                        capsys, load_script):
-    monkeypatch.setattr(paths, "OUT", tmp_path / "out")
-    assert load_script("study_calibration").main(argv + ["--profile", "smoke"]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and message in err[0], err
-    assert not (tmp_path / "out").exists()
+def test_a_bad_target_stops_the_study_before_it_starts(argv, message, refused):
+    assert message in refused("study_calibration", argv + ["--profile", "smoke"])
 
 
 def test_the_targets_file_is_checked_field_by_field(tmp_path):

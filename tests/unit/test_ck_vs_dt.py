@@ -65,15 +65,8 @@ def test_frozen_study_with_the_jam_guard(load_script):
     (["--set", "no_such_knob=1"], "--set no_such_knob: not a parameter of the tillage scene"),
     (["-j", "0"], "-j 0: must be >= 1"),
 ])
-def test_a_bad_option_stops_the_comparison_before_anything_is_written(argv, message, tmp_path,
-                                                                      monkeypatch, capsys,
-                                                                      load_script):
-    from paddydem import paths
-    monkeypatch.setattr(paths, "OUT", tmp_path / "out")
-    assert load_script("study_ck_vs_dt").main(argv) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and message in err[0], err
-    assert not (tmp_path / "out").exists()
+def test_a_bad_option_stops_the_comparison_before_anything_is_written(argv, message, refused):
+    assert message in refused("study_ck_vs_dt", argv)
 
 
 def test_the_set_parameters_are_in_every_run_and_in_the_title(load_script, tmp_path, monkeypatch):

@@ -148,23 +148,10 @@ def test_frozen_rattle_tables_come_from_the_runs_and_leave_the_w_exponent(load_s
     (["--set", "front_depth"], "--set 'front_depth': expected NAME=VALUE"),
     (["-j", "0"], "-j 0: must be >= 1"),
 ])
-def test_a_bad_option_stops_the_study_before_anything_is_written(argv, message, tmp_path,
-                                                                 monkeypatch, capsys,
-                                                                 load_script):
-    from paddydem import paths
-    monkeypatch.setattr(paths, "OUT", tmp_path / "out")
-    mod = load_script("study_tillage")
-    assert mod.main(argv) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and message in err[0], err
-    assert not (tmp_path / "out").exists()
+def test_a_bad_option_stops_the_study_before_anything_is_written(argv, message, refused):
+    assert message in refused("study_tillage", argv)
 
 
 @pytest.mark.parametrize("name", ["rear_offset_z=-0.04", "seed=7"])
-def test_set_cannot_fix_a_design_factor_or_the_packing_seed(name, tmp_path, monkeypatch, capsys,
-                                                            load_script):
-    from paddydem import paths
-    monkeypatch.setattr(paths, "OUT", tmp_path / "out")
-    assert load_script("study_tillage").main(["--set", name]) == 2
-    assert len(capsys.readouterr().err.strip().splitlines()) == 1
-    assert not (tmp_path / "out").exists()
+def test_set_cannot_fix_a_design_factor_or_the_packing_seed(name, refused):
+    assert "it cannot be fixed" in refused("study_tillage", ["--set", name])
