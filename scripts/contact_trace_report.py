@@ -113,8 +113,9 @@ def main(argv=None):
     ap.add_argument("--top", type=int, default=10)
     a = ap.parse_args(argv)
     run = Path(a.run_dir)
-    for f in ("contact_trace.csv", "torque.csv"):
-        if not (run / f).is_file():
+    series = {f: records.run_file(run, f) for f in ("contact_trace.csv", "torque.csv")}
+    for f, path in series.items():
+        if path is None:
             print(f"error: {run / f}: missing (run the scene with contact_trace > 0)", file=sys.stderr)
             return 2
     rec = records.read_record(run)
@@ -123,8 +124,8 @@ def main(argv=None):
         return 2
     res, par = rec["results"], rec["params"]
     dt = res["dt_s"]
-    tq = pd.read_csv(run / "torque.csv")
-    trace = pd.read_csv(run / "contact_trace.csv")
+    tq = pd.read_csv(series["torque.csv"])
+    trace = pd.read_csv(series["contact_trace.csv"])
     print(f"run {run.name}: dt {dt:.3g} s, probe_period {par.get('probe_period')}, trace threshold "
           f"{par.get('contact_trace')} N m, {len(trace)} contact rows")
     for col in [c for c in tq.columns if c.startswith("soil_torque_")]:

@@ -19,14 +19,15 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from paddydem import plots  # noqa: E402
+from paddydem import plots, records  # noqa: E402
 
 
 def run_dirs(study, names=None):
     root = Path(study) / "runs"
     if not root.is_dir():
         raise FileNotFoundError(f"{root}: no runs folder (give a study folder such as out/tillage_standard)")
-    dirs = sorted(d for d in root.iterdir() if (d / "torque.csv").exists() and (d / "record.json").exists())
+    dirs = sorted(d for d in root.iterdir()
+                  if records.run_file(d, "torque.csv") and (d / "record.json").exists())
     if names:
         missing = set(names) - {d.name for d in dirs}
         if missing:
@@ -53,7 +54,7 @@ def main(argv=None):
     fig, axes = plots.figure(ncols=1, nrows=2, width=6.5, height=2.4, sharex=True)
     for d in dirs:
         rec = json.loads((d / "record.json").read_text())
-        tq = pd.read_csv(d / "torque.csv")
+        tq = pd.read_csv(records.run_file(d, "torque.csv"))
         t = tq["t_s"].to_numpy()
         n = max(1, int(round(args.smooth / max(np.median(np.diff(t)), 1e-12))))
         for ax, name in zip(axes[:, 0], shafts):

@@ -24,7 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "lib"))
 import numpy as np    # noqa: E402
 import pandas as pd   # noqa: E402
 
-from paddydem import tables, tillage_metrics as tm  # noqa: E402
+from paddydem import records, tables, tillage_metrics as tm  # noqa: E402
 
 
 def profile(run, step, x_from=None, x_to=None):
@@ -33,10 +33,7 @@ def profile(run, step, x_from=None, x_to=None):
     try:
         rec = json.loads((run / "record.json").read_text())
         res, par = rec["results"], rec["params"]
-        series = run / "torque.csv"
-        if not series.exists() and (run / "torque.csv.gz").exists():
-            series = run / "torque.csv.gz"              # as the frozen studies keep it
-        tq = pd.read_csv(series)
+        tq = pd.read_csv(records.run_file(run, "torque.csv") or run / "torque.csv")
     except (OSError, ValueError, KeyError) as exc:
         raise ValueError(f"{run}: not a finished tillage run with torque.csv ({exc})") from None
     v, omega = float(par["forward_speed"]), float(res["omega_rad_s"])

@@ -25,9 +25,10 @@ def rattle_table(study_dir):
     rows = []
     for run in sorted(Path(study_dir, "runs").iterdir()):
         rec = records.read_record(run)
-        if rec is None or not (run / "torque.csv").is_file():
+        series = records.run_file(run, "torque.csv")
+        if rec is None or series is None:
             continue
-        d = pd.read_csv(run / "torque.csv")
+        d = pd.read_csv(series)
         res = rec.get("results", {})
         for col in d.columns:
             if not col.startswith("soil_torque_"):

@@ -150,6 +150,28 @@ def read_record(run_dir):
         return None
 
 
+def run_file(run_dir, name):
+    """Path of a run's file ``name``, or of ``name.gz`` where a frozen study keeps it compressed
+    (pandas reads either); None if the run has neither.
+
+    >>> import tempfile, gzip
+    >>> d = Path(tempfile.mkdtemp())
+    >>> run_file(d, "torque.csv") is None
+    True
+    >>> with gzip.open(d / "torque.csv.gz", "wt") as fh:
+    ...     _ = fh.write("t_s\\n0.0\\n")
+    >>> run_file(d, "torque.csv").name
+    'torque.csv.gz'
+    >>> _ = (d / "torque.csv").write_text("t_s\\n0.0\\n")
+    >>> run_file(d, "torque.csv").name          # the plain file first
+    'torque.csv'
+    """
+    for f in (Path(run_dir) / name, Path(run_dir) / f"{name}.gz"):
+        if f.is_file():
+            return f
+    return None
+
+
 def study_records(study_dir):
     """{run name: record} of every ``runs/<run>/record.json`` under a (frozen) study folder, in
     name order; a folder with an unreadable record raises (a frozen study is whole).

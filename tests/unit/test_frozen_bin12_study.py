@@ -73,3 +73,19 @@ def test_the_rear_shafts_power_is_not_steady_along_the_short_bin(load_script):
     last = df.groupby(["run", "shaft"])["running_kW"].last()
     rec = study_records(STUDY)
     assert last[("run13", "rear")] == pytest.approx(rec["run13"]["results"]["power_rear_0.9m_kW"], rel=1e-4)   # the CSV keeps 6 digits
+
+
+def test_the_torque_scripts_read_the_frozen_compressed_series(load_script, tmp_path):
+    """The study keeps its torque series as torque.csv.gz (records.run_file finds it):
+    scripts/torque_rattle.py's window means are the records' torques, and
+    scripts/fig_tillage_torque.py draws the same runs."""
+    rec = study_records(STUDY)
+    table = load_script("torque_rattle").rattle_table(STUDY)
+    assert len(table) == 2 * len(rec)
+    for row in table.itertuples():
+        assert row.mean_drive_torque_Nm == pytest.approx(
+            rec[row.run]["results"][f"torque_{row.shaft}_Nm"], rel=1e-4), (row.run, row.shaft)
+    fig = load_script("fig_tillage_torque")
+    assert [d.name for d in fig.run_dirs(STUDY, ["run01", "run17"])] == ["run01", "run17"]
+    assert fig.main([str(STUDY), "--runs", "run01", "--out", str(tmp_path / "t.png")]) == 0
+    assert (tmp_path / "t.png").stat().st_size > 10_000
