@@ -391,7 +391,7 @@ def main(argv=None):
                   allow_missing=args.allow_missing, out_root=args.out, redo_stale=args.redo_stale)
     except STUDY_ERRORS as exc:
         return report_error(exc)
-    except KeyError as exc:
+    except parameters.UnknownScene as exc:   # any other KeyError is a bug: its traceback shows
         print(f"error: {exc.args[0]}", file=sys.stderr)
         return 2
     return 0

@@ -97,11 +97,20 @@ COMMON = [
 ]
 
 
+class UnknownScene(KeyError):
+    """A scene name with no ``paddydem.specs`` module (a user's typo, not a bug)."""
+
+
 def _spec(scene):
+    name = f"paddydem.specs.{scene}"
+    if not str(scene).isidentifier():
+        raise UnknownScene(f"unknown scene {scene!r} (scene names are Python identifiers)")
     try:
-        return importlib.import_module(f"paddydem.specs.{scene}")
+        return importlib.import_module(name)
     except ModuleNotFoundError as exc:
-        raise KeyError(f"unknown scene {scene!r} (no module paddydem.specs.{scene})") from exc
+        if exc.name != name:
+            raise                   # the module exists and an import inside it failed: a bug
+        raise UnknownScene(f"unknown scene {scene!r} (no module {name})") from exc
 
 
 def scene_params(scene):

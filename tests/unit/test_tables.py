@@ -137,3 +137,29 @@ def test_rule_across_columns_names_line_column_and_range(tmp_path):
     from paddydem import parameters
     with pytest.raises(ValueError, match="parameter 'dt_factor' = 1.0 is above 0.9"):
         parameters.validate_values("shear", {"dt_factor": 1.0})
+
+
+@pytest.mark.parametrize("scene", ["repose.x", "../repose", "nosuch.scene"])
+def test_a_scene_name_that_is_no_module_name_is_one_line_too(tmp_path, scene):
+    p = write(tmp_path, GOOD)
+    proc = subprocess.run([sys.executable, "-m", "paddydem.batch", scene, str(p), "--study", "s",
+                           "--out", str(tmp_path / "o")], capture_output=True, text=True,
+                          env={"PYTHONPATH": str(ROOT / "lib"), "PATH": "/usr/bin:/bin"})
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
+    assert f"unknown scene {scene!r}" in proc.stderr
+
+
+def test_a_bug_inside_a_scene_spec_is_not_called_an_unknown_scene(monkeypatch):
+    # a specs module whose own import fails must show its traceback, not "unknown scene"
+    import importlib
+    from paddydem import parameters
+
+    def broken(name):
+        raise ModuleNotFoundError("No module named 'numpyy'", name="numpyy")
+    monkeypatch.setattr(importlib, "import_module", broken)
+    with pytest.raises(ModuleNotFoundError) as err:
+        parameters._spec("tillage")
+    assert not isinstance(err.value, parameters.UnknownScene)
+    monkeypatch.undo()
+    with pytest.raises(parameters.UnknownScene):
+        parameters._spec("nosuchscene")
