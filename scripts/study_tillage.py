@@ -23,8 +23,8 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from paddydem import (batch, designs, paperdata, paths, plots, records, rsm,  # noqa: E402
-                      rsmstudy, tables, tillage_metrics as tm)
+from paddydem import (batch, designs, mismatch, paperdata, paths, plots, records,  # noqa: E402
+                      rsm, rsmstudy, tables, tillage_metrics as tm)
 
 RPM = 2 * np.pi / 60
 FACTORS = [designs.Factor("rear_offset_z", 0.0, -0.08, "m", "A", "Ln, seed 001 Table 5 (0 .. -80 mm)"),
@@ -104,10 +104,58 @@ def report(summary, out, profile):
     pc = summary["responses"]["PC"]["observed"]
     inside = SEED_PC_BAND[0] <= pc["min"] and pc["max"] <= SEED_PC_BAND[1]
     L += ["", f"Scaled power {pc['min']:.2f} .. {pc['max']:.2f} kW: {'inside' if inside else 'OUTSIDE'} the seed's "
-          f"{SEED_PC_BAND[0]}-{SEED_PC_BAND[1]} kW band (Table 10).", ""]
+          f"{SEED_PC_BAND[0]}-{SEED_PC_BAND[1]} kW band (Table 10)." + band_outliers(out), ""]
+    L += seed_mismatch_lines(out)
     L += rate_exponents_table(out)
     L += indicator_table(out)
     tables.atomic_write_text(out / "report.md", "\n".join(L))
+
+
+def band_outliers(out):
+    """' Outside: run05 9.10, ...' for the runs whose PC lies outside SEED_PC_BAND ('' if none)."""
+    resp = pd.read_csv(out / "responses.csv")
+    pc = resp[RESPONSES[0].column].astype(float)
+    bad = resp[(pc < SEED_PC_BAND[0]) | (pc > SEED_PC_BAND[1])]
+    if bad.empty:
+        return ""
+    return " Outside: " + ", ".join(f"{d} {v:.2f}" for d, v in
+                                     zip(bad["description"], bad[RESPONSES[0].column])) + " kW."
+
+
+#: the seed's tables of the two responses at the Box-Behnken points, and the scale on which
+#: ours is set against them (a ratio for power, a difference for a rate in %)
+SEED_RUN_TABLES = {"PC": ("table06_power.csv", "PC_kW", "log"),
+                   "M": ("table08_burial.csv", "M_pct", "diff")}
+
+
+def seed_mismatch_lines(out):
+    """Markdown lines: each response's runs against the seed's Table 6 / 8 at the same coded
+    points (``paddydem.mismatch``): which factor our discrepancy from the seed follows, on the
+    linear terms, and on the two-factor interactions too where the linear terms leave a lack of
+    fit. (The seed's printed runs are EDEM runs, not measurements: this says where our model
+    and the seed's differ, not which is right.)"""
+    L = ["## Against the seed's Tables 6 and 8, point by point", "",
+         "Every run beside the seed's run at the same coded point; the discrepancy (ln of "
+         "ours / the seed's for PC, ours - the seed's for M) regressed on A, B, C "
+         "(`scripts/locate_mismatch.py`, `paddydem.mismatch`). Pure error: our centre "
+         "replicates.", ""]
+    symbols = [f.symbol for f in FACTORS]
+    for r in RESPONSES:
+        name, col, scale = SEED_RUN_TABLES[r.name]
+        try:
+            sim = mismatch.read_runs(out, symbols, r.column)
+            ref = mismatch.read_runs(paths.PAPER / name, symbols, col)
+            pairs = mismatch.paired(sim, ref, symbols, r.column, col)
+            fit = mismatch.locate(pairs, symbols, scale)
+            if fit["lack_of_fit"] and fit["lack_of_fit"]["p"] < 0.05:
+                fit = mismatch.locate(pairs, symbols, scale, model="2fi")
+        except ValueError as exc:
+            L += [f"### {r.name}: not compared ({exc})", ""]
+            continue
+        L += [f"### {r.name} against {name} ({fit['model']} terms; {fit['n']} runs at "
+              f"{fit['n_points']} points)", ""] + mismatch.markdown(fit, pairs, symbols, r.name,
+                                                                     with_points=False)
+    return L
 
 
 #: power columns of the runs whose rate exponents the report gives (results keys of the scene)

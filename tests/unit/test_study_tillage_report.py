@@ -155,3 +155,22 @@ def test_a_bad_option_stops_the_study_before_anything_is_written(argv, message, 
 @pytest.mark.parametrize("name", ["rear_offset_z=-0.04", "seed=7"])
 def test_set_cannot_fix_a_design_factor_or_the_packing_seed(name, refused):
     assert "it cannot be fixed" in refused("study_tillage", ["--set", name])
+
+
+def test_report_names_the_runs_outside_the_band_and_where_they_differ_from_the_seeds(tmp_path, load_script):
+    # the frozen standard study of 2026-12-21 against Tables 6 and 8 (paddydem.mismatch): the
+    # power's mismatch follows v (and, with the interactions the linear terms leave as a lack
+    # of fit, Ln x v); the burial rate's follows w
+    mod = load_script("study_tillage")
+    wedge = ROOT / "data" / "tillage" / "wedge_study_2026-12-21"
+    for f in ("responses.csv", "design_coded.csv"):
+        shutil.copy(wedge / f, tmp_path / f)
+    mod.report(json.loads((wedge / "summary.json").read_text()), tmp_path, "standard")
+    text = (tmp_path / "report.md").read_text()
+    assert "Outside: run04 23.41, run05 9.10, run08 25.68, run09 10.07 kW." in text
+    section = text.split("## Against the seed's Tables 6 and 8")[1].split("\n## ")[0]
+    pc, m = section.split("### M against")
+    assert "### PC against table06_power.csv (2fi terms; 17 runs at 13 points)" in pc
+    assert "The mismatch follows C: sim / reference changes by +9.4 %" in pc
+    assert "The mismatch follows A:C" in pc
+    assert "table08_burial.csv (linear terms" in m and "The mismatch follows B: sim - reference" in m

@@ -1,0 +1,71 @@
+#!/usr/bin/python3
+"""Where a simulated study and a reference one differ, design point by design point.
+
+    /usr/bin/python3 scripts/locate_mismatch.py SIM REF --factors A B C --response COL
+        [--ref-response COL] [--scale log|diff] [--model linear|2fi] [--csv FILE]
+
+SIM, REF: a CSV file (one row per run: the factor columns and the response), or a study folder
+(out/<study>, or a frozen one under data/) whose ``responses.csv`` is joined with its
+``design_coded.csv`` on ``description``, so that its coded factors A, B, C ... can be paired with
+a paper's coded table (e.g. data/paper/table06_power.csv). Both must code the factors the same
+way. Replicates at a point are averaged; the simulation's replicates give the DEM scatter the
+residual is set against. ``--scale log`` (default) reads the ratio sim / reference (power, force);
+``diff`` the difference (a rate in %). ``--model 2fi`` adds the two-factor interactions. Prints
+the paired points, the discrepancy's coefficients and what they say
+(:mod:`paddydem.mismatch`); ``--csv`` writes the paired points (refused if the file exists).
+
+Example (our standard tillage study against the seed's Table 6)::
+
+    PYTHONPATH=lib /usr/bin/python3 scripts/locate_mismatch.py data/tillage/wedge_study_2026-12-21 \\
+        data/paper/table06_power.csv --factors A B C --response r.power_total_0.9m_kW \\
+        --ref-response PC_kW
+"""
+import argparse
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "lib"))
+
+from paddydem import mismatch, tables   # noqa: E402
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("sim", help="simulated runs: CSV file or study folder")
+    ap.add_argument("ref", help="reference runs: CSV file or study folder")
+    ap.add_argument("--factors", nargs="+", required=True, help="factor columns, coded alike in both")
+    ap.add_argument("--response", required=True, help="response column of SIM")
+    ap.add_argument("--ref-response", default=None, help="response column of REF (default --response)")
+    ap.add_argument("--scale", choices=mismatch.SCALES, default="log")
+    ap.add_argument("--model", choices=mismatch.MODELS, default="linear")
+    ap.add_argument("--alpha", type=float, default=0.05)
+    ap.add_argument("--csv", default=None, help="write the paired points here")
+    a = ap.parse_args(argv)
+    ref_response = a.ref_response or a.response
+    try:
+        if not 0 < a.alpha < 1:
+            raise ValueError(f"--alpha {a.alpha}: must be in (0, 1)")
+        if a.csv and Path(a.csv).exists():
+            raise ValueError(f"--csv {a.csv}: exists (nothing is overwritten)")
+        sim = mismatch.read_runs(a.sim, a.factors, a.response)
+        ref = mismatch.read_runs(a.ref, a.factors, ref_response)
+        pairs = mismatch.paired(sim, ref, a.factors, a.response, ref_response)
+        out = mismatch.locate(pairs, a.factors, a.scale, a.model, a.alpha)
+        if pairs.attrs["unpaired_sim_runs"]:
+            print(f"note: {a.sim}: {pairs.attrs['unpaired_sim_runs']} run(s) at design points "
+                  f"{a.ref} lacks, left out", file=sys.stderr)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"# {a.response} of {a.sim} against {ref_response} of {a.ref}\n")
+    print(f"{out['n']} simulated runs at {out['n_points']} design points in both; discrepancy {'ln(sim / ref)' if a.scale == 'log' else 'sim - ref'}"
+          f" on the {a.model} terms of {', '.join(a.factors)}: R2 {out['R2']:.3f}, "
+          f"{out['df_resid']} residual df\n")
+    print("\n".join(mismatch.markdown(out, pairs, a.factors, a.response)))
+    if a.csv:
+        tables.atomic_write_text(Path(a.csv), pairs.to_csv(index=False))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

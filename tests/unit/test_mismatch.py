@@ -1,0 +1,153 @@
+"""paddydem.mismatch and scripts/locate_mismatch.py: a mismatch concealed in made-up runs is
+found where it was put, and only there; the standard study against the seed's Table 6."""
+import numpy as np
+import pandas as pd
+import pytest
+
+from paddydem import designs, mismatch, paperdata, paths
+
+FACTORS = ["A", "B", "C"]
+STUDY = paths.DATA / "tillage" / "wedge_study_2026-12-21"
+TABLE6 = paths.DATA / "paper" / "table06_power.csv"
+
+
+def seed_power(coded):
+    """The seed's Eq. (1) [kW] at coded points (an (n, 3) array)."""
+    c = paperdata.load_equations()["equations"]["PC"]["coefficients"]
+    A, B, C = coded.T
+    return (c["Intercept"] + c["A"] * A + c["B"] * B + c["C"] * C + c["AC"] * A * C
+            + c["BC"] * B * C + c["A2"] * A ** 2)
+
+
+def study(rng, bias, noise=0.02, centre=5):
+    """(sim, ref): a Box-Behnken with ``centre`` centre runs; the reference is Eq. (1) at the
+    points, the simulation the same times exp(bias(A, B, C)) and a lognormal DEM scatter."""
+    coded = designs.box_behnken(3, center=centre)
+    ref = pd.DataFrame(coded, columns=FACTORS).assign(P=seed_power(coded))
+    sim = ref.assign(P=ref["P"] * np.exp(bias(*coded.T) + noise * rng.standard_normal(len(ref))))
+    return sim, ref.drop_duplicates(FACTORS)
+
+
+def located(sim, ref, **kw):
+    return mismatch.locate(mismatch.paired(sim, ref, FACTORS, "P"), FACTORS, **kw)
+
+
+def test_a_concealed_rate_effect_is_found_in_the_factor_it_follows_and_sized():
+    rng = np.random.default_rng(1)
+    hits, sizes = [], []
+    for _ in range(100):
+        out = located(*study(rng, lambda A, B, C: 0.08 * C))
+        hits.append(out["follows"])
+        sizes.append(out["table"].loc["C", "pct"])
+    assert sum(f == ["C"] for f in hits) >= 85          # C alone, in most studies
+    assert np.mean(sizes) == pytest.approx(100 * np.expm1(0.08), abs=0.5)
+
+
+def test_no_mismatch_is_found_where_none_was_put():
+    rng = np.random.default_rng(2)
+    false = [located(*study(rng, lambda A, B, C: 0 * A))["follows"] for _ in range(100)]
+    # three tests at 0.05 each: ~14 % of studies name some factor by chance
+    assert sum(bool(f) for f in false) / len(false) < 0.25
+
+
+def test_an_offset_alone_is_an_offset_not_a_factor():
+    out = located(*study(np.random.default_rng(3), lambda A, B, C: 0 * A - 0.10))
+    assert out["follows"] == [] and out["offset"]
+    assert out["table"].loc["Intercept", "pct"] == pytest.approx(-9.5, abs=1.5)
+
+
+def test_an_interaction_shows_as_lack_of_fit_then_as_its_term():
+    rng = np.random.default_rng(4)
+    lof, first, fits = 0, 0, 0
+    for _ in range(100):
+        sim, ref = study(rng, lambda A, B, C: 0.12 * A * C)
+        lin = located(sim, ref)
+        lof += lin["lack_of_fit"]["p"] < 0.05 and "try model '2fi'" in " ".join(lin["reading"])
+        fi = located(sim, ref, model="2fi")
+        first += fi["follows"][:1] == ["A:C"]
+        fits += fi["lack_of_fit"]["p"] > 0.05
+    assert lof >= 85 and first >= 95 and fits >= 85
+
+
+def test_a_difference_scale_finds_an_added_effect():
+    rng = np.random.default_rng(5)
+    coded = designs.box_behnken(3, center=5)
+    ref = pd.DataFrame(coded, columns=FACTORS).assign(M=92.0 + 1.0 * coded[:, 0])
+    alone, covered = 0, 0
+    for _ in range(100):
+        sim = ref.assign(M=ref["M"] + 3.0 * coded[:, 1] + 1.0 * rng.standard_normal(len(ref)))
+        out = mismatch.locate(mismatch.paired(sim, ref.drop_duplicates(FACTORS), FACTORS, "M"),
+                              FACTORS, scale="diff")
+        alone += out["follows"] == ["B"]
+        covered += out["table"].loc["B", "ci_low"] < 3.0 < out["table"].loc["B", "ci_high"]
+    assert alone >= 80 and covered >= 88
+
+
+def test_pairing_averages_the_references_replicates_and_keeps_every_simulated_run():
+    ref = pd.DataFrame({"A": [0, 0, 1, 2], "P": [1.0, 3.0, 4.0, 9.0]})
+    sim = pd.DataFrame({"A": [0, 0, 1, 5], "P": [2.0, 2.5, 4.4, 1.0]})
+    p = mismatch.paired(sim, ref, ["A"], "P")
+    assert p["ref"].tolist() == [2.0, 2.0, 4.0] and p["ref_n"].tolist() == [2, 2, 1]
+    assert p["ratio"].tolist() == pytest.approx([1.0, 1.25, 1.1])
+    assert mismatch.points(p, ["A"])["sim_n"].tolist() == [2, 1]
+    assert p.attrs["unpaired_sim_runs"] == 1                          # A = 5: no reference
+    with pytest.raises(ValueError, match="no design point in both"):
+        mismatch.paired(sim.assign(A=sim["A"] + 10), ref, ["A"], "P")
+    with pytest.raises(ValueError, match="at least 3 are needed"):
+        mismatch.locate(p, ["A"])
+    with pytest.raises(ValueError, match="positive responses"):
+        mismatch.locate(mismatch.paired(sim.assign(P=-1.0), ref, ["A"], "P"), ["A"])
+
+
+def test_the_standard_study_against_table6_follows_the_forward_speed(load_script, capsys):
+    """Reference values printed by
+    ``PYTHONPATH=lib /usr/bin/python3 scripts/locate_mismatch.py data/tillage/wedge_study_2026-12-21
+    data/paper/table06_power.csv --factors A B C --response r.power_total_0.9m_kW --ref-response PC_kW``
+    (2026-12-24): our power reads 6 % under the seed's at the centre and rises 9 % more per coded
+    unit of v; with the interactions, the rate mismatch is largest with the rear shaft deep (A:C)."""
+    lm = load_script("locate_mismatch")
+    assert lm.main([str(STUDY), str(TABLE6), "--factors", *FACTORS, "--response",
+                    "r.power_total_0.9m_kW", "--ref-response", "PC_kW"]) == 0
+    text = capsys.readouterr().out
+    assert "17 simulated runs at 13 design points in both" in text
+    sim = mismatch.read_runs(STUDY, FACTORS, "r.power_total_0.9m_kW")
+    ref = mismatch.read_runs(TABLE6, FACTORS, "PC_kW")
+    pairs = mismatch.paired(sim, ref, FACTORS, "r.power_total_0.9m_kW", "PC_kW")
+    out = mismatch.locate(pairs, FACTORS)
+    assert out["n"] == 17 and out["n_points"] == 13 and out["follows"] == ["C"]
+    t = out["table"]
+    assert t.loc["C", "pct"] == pytest.approx(9.4, abs=0.05) and t.loc["C", "p"] == pytest.approx(0.00367, rel=0.01)
+    assert t.loc["Intercept", "pct"] == pytest.approx(-6.4, abs=0.05)
+    assert out["lack_of_fit"]["p"] == pytest.approx(0.0183, rel=0.01)
+    fi = mismatch.locate(pairs, FACTORS, model="2fi")
+    assert fi["follows"][:2] == ["C", "A:C"] and fi["lack_of_fit"]["p"] > 0.05
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--response", "nosuch"], "no column 'nosuch'"),
+    (["--response", "r.power_total_0.9m_kW", "--ref-response", "PC_kW", "--factors", "A", "X"],
+     "no column 'X'"),
+    (["--response", "r.flatness_mm", "--ref-response", "PC_kW", "--alpha", "2"], "--alpha 2"),
+])
+def test_bad_input_is_one_line(load_script, capsys, args, message):
+    lm = load_script("locate_mismatch")
+    argv = [str(STUDY), str(TABLE6)] + (["--factors", *FACTORS] if "--factors" not in args else []) + args
+    assert lm.main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ") and message in err[0]
+
+
+def test_a_decimal_comma_in_the_reference_is_refused_and_csv_is_never_overwritten(load_script, tmp_path, capsys):
+    lm = load_script("locate_mismatch")
+    bad = tmp_path / "ref.csv"
+    bad.write_text("A,B,C,PC_kW\n0,0,0,15,6\n")
+    base = [str(STUDY), str(bad), "--factors", *FACTORS, "--response", "r.power_total_0.9m_kW",
+            "--ref-response", "PC_kW"]
+    assert lm.main(base) == 2 and "decimal comma" in capsys.readouterr().err
+    keep = tmp_path / "pairs.csv"
+    keep.write_text("mine\n")
+    assert lm.main(base[:1] + [str(TABLE6)] + base[2:] + ["--csv", str(keep)]) == 2
+    assert keep.read_text() == "mine\n"
+    new = tmp_path / "new.csv"
+    assert lm.main(base[:1] + [str(TABLE6)] + base[2:] + ["--csv", str(new)]) == 0
+    assert len(pd.read_csv(new)) == 17
