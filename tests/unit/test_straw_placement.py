@@ -70,3 +70,21 @@ def test_the_paper_profile_was_built_with_the_seeds_whole_straw_load():
     stubble_members = len(clumps.stubble_template()[0])
     assert res["n_spheres"] == (res["n_soil"] + clumps.STRAW_N * res["n_straw"]
                                 + stubble_members * res["n_stubble"]) == 613023
+
+
+def test_a_slice_keeps_the_seeds_stubble_per_m2_only_with_areal_spacing():
+    # seed 001 §2.2: 36 stubbles per 3 m2. A 0.15 m slice holds one row; at the row's own hill
+    # spacing that is twice the seed's density, with stubble_areal it is the seed's
+    import doctest
+    runner = doctest.DocTestRunner()
+    for test in doctest.DocTestFinder().find(clumps.stubble_positions, globs=vars(clumps)):
+        runner.run(test)
+    assert runner.summarize(verbose=False).failed == 0 and runner.tries == 4
+    for width in (0.075, 0.15, 0.225):
+        plain = clumps.stubble_positions((0.0, 30.0), (0.0, width))
+        areal = clumps.stubble_positions((0.0, 30.0), (0.0, width), areal=True)
+        assert len(plain) / (30.0 * width) == pytest.approx(12.0 * 0.30 / width, rel=0.01)
+        assert len(areal) / (30.0 * width) == pytest.approx(12.0, rel=0.01)
+        assert {y for _, y in areal} == {width / 2}
+    wide = clumps.stubble_positions((0.0, 30.0), (0.0, 0.9), areal=True)
+    assert len(wide) / 27.0 == pytest.approx(12.0, rel=0.01)

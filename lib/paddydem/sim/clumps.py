@@ -369,16 +369,36 @@ def _bond_soil_as_new_contacts():
         "soilBondOnce.dead = True"))]
 
 
-def stubble_positions(x_range, y_range):
-    """Hill positions (x, y) on rows 0.30 m apart (rows along x) inside the ranges."""
+def stubble_positions(x_range, y_range, areal=False):
+    """Hill positions (x, y) on rows 0.30 m apart (rows along x) inside the ranges [m].
+
+    A bin narrower than the row spacing (a slice) gets one row along its centre. With the
+    row's own hill spacing (0.278 m) that row puts 12 / 0.30 x 1 / width stubbles per m2 on
+    the slice: 24 per m2 in a 0.15 m slice, twice the seed's 12 (between mirror side walls the
+    slice stands for rows 0.15 m apart). ``areal`` True spaces that row's hills 1 / (12 x
+    width) apart instead, so the slice holds the seed's stubble per m2 (the row then stands
+    for the rows a full-width bin would have, at the seed's density).
+
+    >>> len(stubble_positions((0.05, 1.45), (0.0, 0.15)))          # 0.278 m apart: 24 per m2
+    5
+    >>> p = stubble_positions((0.05, 1.45), (0.0, 0.15), areal=True)
+    >>> [round(x, 3) for x, _ in p], round(len(p) / (1.4 * 0.15), 1)   # 0.556 m apart
+    ([0.328, 0.883, 1.439], 14.3)
+    >>> len(stubble_positions((0.0, 3.0), (0.0, 0.9), areal=True))   # full rows: unchanged
+    33
+    """
     out = []
-    y0 = y_range[0] + 0.5 * ((y_range[1] - y_range[0]) % ROW_SPACING)
-    if y_range[1] - y_range[0] < ROW_SPACING:
+    width = y_range[1] - y_range[0]
+    y0 = y_range[0] + 0.5 * (width % ROW_SPACING)
+    hill = HILL_SPACING
+    if width < ROW_SPACING:
         ys = [0.5 * (y_range[0] + y_range[1])]
+        if areal:
+            hill = 1.0 / (STUBBLE_PER_M2 * width)
     else:
         ys = list(np.arange(y0 + 0.5 * ROW_SPACING, y_range[1], ROW_SPACING))
     for y in ys:
-        for x in np.arange(x_range[0] + 0.5 * HILL_SPACING, x_range[1], HILL_SPACING):
+        for x in np.arange(x_range[0] + 0.5 * hill, x_range[1], hill):
             out.append((float(x), float(y)))
     return out
 

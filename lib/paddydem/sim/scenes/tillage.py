@@ -194,7 +194,7 @@ def _run_once(params, run_rec, dt_scale=1.0, rollbacks_allowed=0):
     rng = np.random.default_rng(p["seed"] + 7)
     stub_sph = []
     if p["stubble"]:
-        for xy in clumps.stubble_positions((0.05, L - 0.05), (0.0, W)):
+        for xy in clumps.stubble_positions((0.05, L - 0.05), (0.0, W), bool(p["stubble_areal"])):
             stub_sph.append(clumps.stubble_spheres(xy, H))
     approach = approach_length(shaft_specs, R)
     soil = soilbin.build(pk, mat, H, p["pan_thickness"], p["plow_pan"], mat["steel"], L, W,
