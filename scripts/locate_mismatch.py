@@ -12,7 +12,9 @@ way. Replicates at a point are averaged; the simulation's replicates give the DE
 residual is set against. ``--scale log`` (default) reads the ratio sim / reference (power, force);
 ``diff`` the difference (a rate in %). ``--model 2fi`` adds the two-factor interactions. Prints
 the paired points, the discrepancy's coefficients and what they say
-(:mod:`paddydem.mismatch`); ``--csv`` writes the paired points (refused if the file exists).
+(:mod:`paddydem.mismatch`); ``--csv`` writes every paired run beside its point's reference
+(refused if the file exists). Factors are coded on the paired runs' mid-range and half-range, so
+natural units work too; a run table's ``status`` other than 'ok' leaves the run out.
 
 Example (our standard tillage study against the seed's Table 6)::
 
@@ -38,8 +40,12 @@ def main(argv=None):
     ap.add_argument("--ref-response", default=None, help="response column of REF (default --response)")
     ap.add_argument("--scale", choices=mismatch.SCALES, default="log")
     ap.add_argument("--model", choices=mismatch.MODELS, default="linear")
-    ap.add_argument("--alpha", type=float, default=0.05)
-    ap.add_argument("--csv", default=None, help="write the paired points here")
+    ap.add_argument("--alpha", type=float, default=0.05, help="significance level (and the "
+                    "1 - alpha intervals)")
+    ap.add_argument("--decimals", type=int, default=6, help="factor values that agree to this "
+                    "many decimals are one design point (default 6; e.g. 3 pairs a paper's "
+                    "1.414 with 1.41421)")
+    ap.add_argument("--csv", default=None, help="write every paired run here (refused if it exists)")
     a = ap.parse_args(argv)
     ref_response = a.ref_response or a.response
     try:
@@ -47,13 +53,20 @@ def main(argv=None):
             raise ValueError(f"--alpha {a.alpha}: must be in (0, 1)")
         if a.csv and Path(a.csv).exists():
             raise ValueError(f"--csv {a.csv}: exists (nothing is overwritten)")
+        if a.csv and not Path(a.csv).resolve().parent.is_dir():
+            raise ValueError(f"--csv {a.csv}: no folder {Path(a.csv).parent}")
+        if not 0 <= a.decimals <= 12:
+            raise ValueError(f"--decimals {a.decimals}: must be in 0 .. 12")
         sim = mismatch.read_runs(a.sim, a.factors, a.response)
         ref = mismatch.read_runs(a.ref, a.factors, ref_response)
-        pairs = mismatch.paired(sim, ref, a.factors, a.response, ref_response)
-        out = mismatch.locate(pairs, a.factors, a.scale, a.model, a.alpha)
+        pairs = mismatch.paired(sim, ref, a.factors, a.response, ref_response, a.decimals)
         if pairs.attrs["unpaired_sim_runs"]:
             print(f"note: {a.sim}: {pairs.attrs['unpaired_sim_runs']} run(s) at design points "
-                  f"{a.ref} lacks, left out", file=sys.stderr)
+                  f"{a.ref} lacks, left out (see --decimals)", file=sys.stderr)
+        if pairs.attrs["unpaired_ref_points"]:
+            print(f"note: {a.ref}: {pairs.attrs['unpaired_ref_points']} design point(s) no "
+                  f"run of {a.sim} has", file=sys.stderr)
+        out = mismatch.locate(pairs, a.factors, a.scale, a.model, a.alpha)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

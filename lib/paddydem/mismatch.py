@@ -18,27 +18,38 @@ level offset.
 The reference's own scatter is not modelled: its replicates are averaged into one number per
 point (a paper's table gives one value, or near-identical centre runs).
 
+Factors are coded inside :func:`locate`: centred on their mid-range among the paired runs and
+divided by their half-range (a Box-Behnken coded -1 / 0 / +1 is unchanged; natural units such as
+mm or r/min become the same), so the offset is the design centre's and every coefficient is per
+half-range of its factor (``coding`` gives both).
+
 Output of :func:`locate` (a dict):
 
 ``table`` (DataFrame, one row per term: ``Intercept``, each factor, and with ``model`` '2fi'
 each two-factor interaction 'A:B'):
-    ``coef`` the discrepancy's coefficient (log scale [-] per unit of the factor; difference scale:
-    the response's unit per unit), ``se``, ``t``, ``p`` (two-sided t test, ``df_resid``),
-    ``ci_low``/``ci_high`` (95 %), ``pct`` (log scale only: 100 (exp(coef) - 1), the ratio's change
-    per unit of the factor [%]; for the intercept, the ratio's offset at the factors' zero),
-    ``significant`` (p < alpha).
-``n`` simulated runs paired, ``n_points`` their design points, ``df_resid``, ``R2`` of the
-discrepancy model, ``resid_sd`` (its residual sd), ``scale``, ``model``, ``follows`` (terms with
-p < alpha, strongest first), ``offset`` (True if the intercept is significant), ``pure_error``
-({"sd", "df"}: the replicates' sd about their point's mean on the discrepancy's scale; None
-without replicates), ``lack_of_fit`` ({"F", "df", "p"}: the points' means about the model against
-the pure error; a small p says the mismatch has structure the model does not describe, e.g. an
-interaction; None without replicates or spare points), ``reading`` (list of sentences).
+    ``coef`` the discrepancy's coefficient per half-range of the factor (log scale [-];
+    difference scale: the response's unit), ``se``, ``t``, ``p`` (two-sided t test,
+    ``df_resid``; NaN for an exact fit), ``ci_low``/``ci_high`` (the 1 - alpha interval),
+    ``pct`` (log scale only: 100 (exp(coef) - 1), the ratio's change per half-range [%]; for the
+    intercept, the ratio's offset at the design centre), ``significant`` (p < alpha).
+``coding`` ({factor: (mid, half-range)} in the factor's own units), ``n`` simulated runs paired,
+``n_points`` their design points, ``df_resid``, ``R2`` of the discrepancy model, ``resid_sd``
+(its residual sd), ``scale``, ``model``, ``exact`` (True: the model describes every run to
+round-off, no scatter to test against; a term is then significant if it is not zero),
+``follows`` (significant terms, most significant first), ``offset`` (True if the intercept is
+significant), ``pure_error`` ({"sd", "df", "identical"}: the simulated replicates' sd about their
+point's mean on the discrepancy's scale; ``identical`` True if they do not scatter at all, e.g.
+one packing seed; None without replicates), ``ref_scatter`` ({"sd", "df"}: the reference's own
+replicates' sd on the same scale, which the tests leave out: the reference is taken as exact;
+None if it has no replicates), ``lack_of_fit`` ({"F", "df", "p"}: the points' means about the
+model against the pure error; a small p says the mismatch has structure the model does not
+describe, e.g. an interaction; None without replicates or spare points), ``reading`` (list of
+sentences).
 
 >>> import pandas as pd
 >>> ref = pd.DataFrame({"A": [-1, 1, -1, 1, 0], "C": [-1, -1, 1, 1, 0],
 ...                     "P": [10.0, 20.0, 15.0, 25.0, 17.0]})
->>> sim = ref.assign(P=ref["P"] * [0.9, 0.9, 1.1, 1.1, 1.0])    # 10 % per coded unit of C
+>>> sim = ref.assign(P=ref["P"] * [0.9, 0.9, 1.1, 1.1, 1.0])    # ~10 % per coded unit of C
 >>> out = locate(paired(sim, ref, ["A", "C"], "P"), ["A", "C"])
 >>> out["follows"], round(float(out["table"].loc["C", "pct"]), 1)
 (['C'], 10.6)
@@ -53,6 +64,22 @@ from paddydem import csvinput
 
 SCALES = ("log", "diff")
 MODELS = ("linear", "2fi")
+#: column names :func:`paired` writes: a factor may not have one
+RESERVED = ("sim", "ref", "ref_n", "ref_sd", "ref_log_sd", "ratio", "log_ratio", "difference",
+            "Intercept")
+
+
+def check_factors(factors):
+    """The factor names as a list; a name :func:`paired` writes itself (:data:`RESERVED`), one
+    with ':' (the interaction terms' separator) or one given twice is an error."""
+    factors = [str(f) for f in factors]
+    for i, f in enumerate(factors):
+        if f in RESERVED or ":" in f or not f:
+            raise ValueError(f"factor name {f!r}: not allowed (reserved: {', '.join(RESERVED)}; "
+                             "no ':'); rename the column")
+        if f in factors[:i]:
+            raise ValueError(f"factor {f!r} given twice")
+    return factors
 
 
 def paired(sim, ref, factors, sim_response, ref_response=None, decimals=6):
@@ -63,13 +90,15 @@ def paired(sim, ref, factors, sim_response, ref_response=None, decimals=6):
     ``sim_response``). Rows whose factor values agree to ``decimals`` places are one design
     point; the reference's replicates are averaged. Returns a DataFrame, one row per simulated
     run at a point the reference has, in factor order: the factors, ``sim`` (the run's value),
-    ``ref`` (the reference mean there), ``ref_n`` (its runs), ``ratio`` (sim / ref),
+    ``ref`` (the reference mean there), ``ref_n`` (its runs), ``ref_sd`` / ``ref_log_sd`` (their
+    sd and the sd of their log; NaN for one run), ``ratio`` (sim / ref),
     ``log_ratio``, ``difference`` (sim - ref, in the response's unit). Raises ValueError naming
     what is missing. ``attrs["unpaired_sim_runs"]``: the simulated runs left out, at points the
-    reference lacks. :func:`points` averages it per design point.
+    reference lacks; ``attrs["unpaired_ref_points"]``: the reference's points no run has.
+    :func:`points` averages it per design point.
     """
     ref_response = ref_response or sim_response
-    factors = list(factors)
+    factors = check_factors(factors)
     tabs = []
     for name, d, col in (("sim", sim, sim_response), ("ref", ref, ref_response)):
         missing = [c for c in [*factors, col] if c not in d.columns]
@@ -80,14 +109,19 @@ def paired(sim, ref, factors, sim_response, ref_response=None, decimals=6):
         x[name] = pd.to_numeric(d[col], errors="coerce")
         tabs.append(x.dropna())
     g = tabs[1].groupby(factors)["ref"]
-    ref_mean = pd.DataFrame({"ref": g.mean(), "ref_n": g.size()}).reset_index()
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ref_log = np.log(tabs[1]["ref"].where(tabs[1]["ref"] > 0))
+    ref_mean = pd.DataFrame({"ref": g.mean(), "ref_n": g.size(), "ref_sd": g.std(),
+                             "ref_log_sd": ref_log.groupby([tabs[1][f] for f in factors]).std()
+                             }).reset_index()
     out = tabs[0].merge(ref_mean, on=factors, how="inner").sort_values(factors, kind="stable")
     if out.empty:
         raise ValueError(f"no design point in both tables (factors {', '.join(factors)}; "
                          "are both coded the same way?)")
     out = out.reset_index(drop=True)
-    # runs at points the reference lacks are left out: say how many
+    # runs at points the reference lacks are left out, and reference points no run has: say so
     out.attrs["unpaired_sim_runs"] = int(len(tabs[0]) - len(out))
+    out.attrs["unpaired_ref_points"] = int(len(ref_mean) - len(out.groupby(factors)))
     out["ratio"] = out["sim"] / out["ref"]
     with np.errstate(divide="ignore", invalid="ignore"):
         out["log_ratio"] = np.log(out["ratio"].where(out["ratio"] > 0))
@@ -107,10 +141,12 @@ def points(pairs, factors):
 
 
 def read_runs(path, factors, response):
-    """DataFrame (the factors and the response as floats, one row per run) of a CSV file or a
-    study folder (its ``responses.csv`` joined with ``design_coded.csv`` on ``description``,
-    for the coded factors). Read by :mod:`paddydem.csvinput` (one-line errors naming the file,
-    line and column); rows without a response (a failed run) are left out and named on stderr."""
+    """DataFrame (the factors and the response as floats, one row per run, indexed by its line
+    in the file) of a CSV file or a study folder (its ``responses.csv``, joined with
+    ``design_coded.csv`` on ``description`` for the coded factors). Read by
+    :mod:`paddydem.csvinput` (one-line errors naming the file, line and column). Left out, and
+    named on stderr: rows whose ``status`` column (a study's) is not 'ok', and rows without a
+    response."""
     path = Path(path)
     if path.is_dir():
         resp, coded = path / "responses.csv", path / "design_coded.csv"
@@ -119,13 +155,28 @@ def read_runs(path, factors, response):
         if not set(factors) <= set(df.columns) and coded.is_file():
             dc, _ = csvinput.read(coded)
             csvinput.require(dc, ["description"], coded)
+            twice = dc["description"][dc["description"].duplicated()]
+            if len(twice):
+                raise ValueError(f"{coded}:{twice.index[0]}: run {twice.iloc[0]!r} is listed twice")
             extra = [c for c in dc.columns if c not in df.columns or c == "description"]
-            df = df.merge(dc[extra], on="description", how="left")
+            lines = df.index
+            df = df.merge(dc[extra], on="description", how="left", indicator=True)
+            df.index = lines                           # keep responses.csv's line numbers
+            lost = df[df.pop("_merge") == "left_only"]
+            if len(lost):
+                raise ValueError(f"{resp}:{lost.index[0]}: run {lost['description'].iloc[0]!r} "
+                                 f"is not in {coded.name}")
         where = resp
     else:
         df, _ = csvinput.read(path)
         where = path
     csvinput.require(df, [*factors, response], where)
+    if "status" in df.columns:
+        bad = df["status"] != "ok"
+        if bad.any():
+            print(f"note: {where}: {int(bad.sum())} run(s) whose status is not 'ok' left out "
+                  f"(line(s) {', '.join(map(str, df.index[bad]))})", file=sys.stderr)
+            df = df[~bad]
     out = pd.DataFrame({f: csvinput.numbers(df, f, where) for f in factors}, index=df.index)
     out[response] = csvinput.numbers(df, response, where, allow_empty=True)
     gone = out[response].isna()
@@ -154,83 +205,157 @@ def design_terms(data, factors, model="linear"):
 
 
 def locate(pairs, factors, scale="log", model="linear", alpha=0.05):
-    """Regress the runs' discrepancy of :func:`paired` on the factors (see the module's doc
-    for every output). ``scale`` 'log' (sim / ref, for positive responses such as power) or
-    'diff' (sim - ref, e.g. a burial rate in %); ``model`` 'linear' (the factors) or '2fi' (and
-    their two-factor interactions: needs more points)."""
+    """Regress the runs' discrepancy of :func:`paired` on the factors, coded on their mid-range
+    and half-range (see the module's doc for every output). ``scale`` 'log' (sim / ref, for
+    positive responses such as power) or 'diff' (sim - ref, e.g. a burial rate in %);
+    ``model`` 'linear' (the factors) or '2fi' (and their two-factor interactions: needs more
+    points). A factor that does not vary, or terms the runs cannot tell apart (collinear,
+    aliased), are an error naming them."""
     import statsmodels.api as sm
     from scipy import stats
     if scale not in SCALES:
         raise ValueError(f"scale {scale!r}: allowed {', '.join(SCALES)}")
-    factors = list(factors)
+    if not 0 < alpha < 1:
+        raise ValueError(f"alpha {alpha}: must be in (0, 1)")
+    factors = check_factors(factors)
     col = "log_ratio" if scale == "log" else "difference"
     if scale == "log" and not ((pairs["sim"] > 0) & (pairs["ref"] > 0)).all():
         raise ValueError("scale 'log' needs positive responses in both tables (use scale 'diff')")
-    X = design_terms(pairs, factors, model)
-    terms = list(X.columns)
+    coding = {}
+    for f in factors:
+        lo, hi = float(pairs[f].min()), float(pairs[f].max())
+        if hi == lo:
+            raise ValueError(f"factor {f} does not vary among the paired runs ({lo:g} in all): "
+                             "leave it out")
+        coding[f] = (0.5 * (lo + hi), 0.5 * (hi - lo))
+    coded = pd.DataFrame({f: (pairs[f] - coding[f][0]) / coding[f][1] for f in factors})
+    X = sm.add_constant(design_terms(coded, factors, model), has_constant="add")
+    terms = list(X.columns[1:])
     n, k = len(pairs), len(terms)
-    n_points = len(pairs.groupby(factors))
+    groups = pairs.groupby(factors)
+    n_points = groups.ngroups
     if n_points < k + 2:
         raise ValueError(f"{n_points} paired design points: at least {k + 2} are needed for the "
                          f"{model} model's {k} term(s), its intercept and a residual")
-    fit = sm.OLS(pairs[col].astype(float), sm.add_constant(X, has_constant="add")).fit()
-    ci = fit.conf_int(0.05)
+    _check_rank(X)
+    y = pairs[col].astype(float)
+    fit = sm.OLS(y, X).fit()
+    # an exact fit (a constant factor between two tables, a deterministic rerun): no scatter,
+    # so no test; what is not zero is then the mismatch
+    scale_y = max(1.0, float(y.abs().max()))
+    exact = bool(fit.ssr <= n * (1e-10 * scale_y) ** 2)
+    ci = fit.conf_int(alpha)
     table = pd.DataFrame({"coef": fit.params, "se": fit.bse, "t": fit.tvalues, "p": fit.pvalues,
                           "ci_low": ci[0], "ci_high": ci[1]})
     table.index = ["Intercept", *terms]
+    if exact:
+        table[["se", "t", "p"]] = np.nan
+        table["ci_low"] = table["ci_high"] = table["coef"]
+        table["significant"] = table["coef"].abs() > 1e-9 * scale_y
+    else:
+        table["significant"] = table["p"] < alpha
     if scale == "log":
         table["pct"] = 100.0 * np.expm1(table["coef"])
-    table["significant"] = table["p"] < alpha
     df_resid = int(fit.df_resid)
     resid_ms = float(fit.ssr / df_resid) if df_resid else float("nan")
     # lack of fit: the residual split into the replicates' scatter about their point's mean
     # (pure error, the DEM scatter) and the points' means about the model
-    y = pairs[col].astype(float)
-    groups = y.groupby([pairs[f] for f in factors])
-    ss_pe = float(((y - groups.transform("mean")) ** 2).sum())
-    df_pe = int(len(y) - groups.ngroups)
+    ss_pe = float(((y - y.groupby([pairs[f] for f in factors]).transform("mean")) ** 2).sum())
+    df_pe = int(n - n_points)
     pure = lof = None
     if df_pe > 0:
-        pure = {"sd": float(np.sqrt(ss_pe / df_pe)), "df": df_pe}
-        df_lof = groups.ngroups - (k + 1)
-        if df_lof > 0 and ss_pe > 0:
+        identical = ss_pe <= df_pe * (1e-10 * scale_y) ** 2
+        pure = {"sd": float(np.sqrt(ss_pe / df_pe)), "df": df_pe, "identical": bool(identical)}
+        df_lof = n_points - (k + 1)
+        if df_lof > 0 and not identical and not exact:
             F = ((fit.ssr - ss_pe) / df_lof) / (ss_pe / df_pe)
             lof = {"F": float(F), "df": df_lof, "p": float(stats.f.sf(F, df_lof, df_pe))}
     sig = table.loc[terms][table.loc[terms, "significant"]]
-    follows = sig.reindex(sig["t"].abs().sort_values(ascending=False).index).index.tolist()
-    out = {"table": table, "n": n, "n_points": int(groups.ngroups), "df_resid": df_resid,
-           "R2": float(fit.rsquared), "resid_sd": float(np.sqrt(resid_ms)), "scale": scale,
-           "model": model, "follows": follows, "offset": bool(table.loc["Intercept", "significant"]),
-           "pure_error": pure, "lack_of_fit": lof}
-    out["reading"] = _reading(out, alpha)
+    order = (sig["coef"].abs() if exact else sig["t"].abs()).sort_values(ascending=False)
+    out = {"table": table, "coding": coding, "n": n, "n_points": int(n_points),
+           "df_resid": df_resid, "R2": float(fit.rsquared) if not exact else 1.0,
+           "resid_sd": float(np.sqrt(resid_ms)), "scale": scale, "model": model, "exact": exact,
+           "follows": order.index.tolist(), "offset": bool(table.loc["Intercept", "significant"]),
+           "pure_error": pure, "ref_scatter": _ref_scatter(pairs, scale, factors),
+           "lack_of_fit": lof, "alpha": alpha}
+    out["reading"] = _reading(out)
     return out
 
 
-def _reading(out, alpha):
-    t, log = out["table"], out["scale"] == "log"
+def _check_rank(X):
+    """Raise naming the terms the runs cannot tell apart (a column in the span of the others)."""
+    A = X.to_numpy(float)
+    if np.linalg.matrix_rank(A) == A.shape[1]:
+        return
+    bad = []
+    for j in range(1, A.shape[1]):
+        others = np.delete(A, j, axis=1)
+        if np.linalg.matrix_rank(others) == np.linalg.matrix_rank(A):
+            bad.append(X.columns[j])
+    raise ValueError("terms " + ", ".join(bad) + " cannot be told apart in these runs (collinear "
+                     "or aliased): leave a factor out, or use model 'linear'")
+
+
+def _ref_scatter(pairs, scale, factors):
+    """The reference's pooled replicate sd on the discrepancy's scale (one value per point)."""
+    pts = pairs.drop_duplicates(factors)
+    sd = pts["ref_log_sd" if scale == "log" else "ref_sd"]
+    n = pts["ref_n"]
+    ok = (n >= 2) & sd.notna()
+    df = int((n[ok] - 1).sum())
+    if not df:
+        return None
+    return {"sd": float(np.sqrt(((n[ok] - 1) * sd[ok] ** 2).sum() / df)), "df": df}
+
+
+def _reading(out):
+    t, log, alpha = out["table"], out["scale"] == "log", out["alpha"]
+    level = f"{100 * (1 - alpha):g} %"
 
     def size(term):
         r = t.loc[term]
         if log:
-            return f"{r['pct']:+.1f} % (95 % CI {100 * np.expm1(r['ci_low']):+.1f} .. " \
-                   f"{100 * np.expm1(r['ci_high']):+.1f} %)"
-        return f"{r['coef']:+.4g} (95 % CI {r['ci_low']:+.4g} .. {r['ci_high']:+.4g})"
+            est = f"{r['pct']:+.1f} %"
+            ci = f"{100 * np.expm1(r['ci_low']):+.1f} .. {100 * np.expm1(r['ci_high']):+.1f} %"
+        else:
+            est, ci = f"{r['coef']:+.4g}", f"{r['ci_low']:+.4g} .. {r['ci_high']:+.4g}"
+        return est if out["exact"] else f"{est} ({level} CI {ci})"
+
+    def half(f):
+        mid, h = out["coding"][f]
+        return f"half-range of {f} ({f} {mid:g} -> {mid + h:g})"
+
+    def p(term):
+        return "" if out["exact"] else f" (p {t.loc[term, 'p']:.3g})"
     what = "sim / reference" if log else "sim - reference"
     lines = []
-    if out["follows"]:
-        for f in out["follows"]:
-            lines.append(f"The mismatch follows {f}: {what} changes by {size(f)} per unit of {f} "
-                         f"(p {t.loc[f, 'p']:.3g}).")
-    else:
-        lines.append(f"The mismatch follows no factor at p < {alpha} ({out['n']} runs at "
-                     f"{out['n_points']} points).")
-    lines.append(f"At the factors' zero {what} differs from {'1' if log else '0'} by "
-                 f"{size('Intercept')}" + (f" (p {t.loc['Intercept', 'p']:.3g})." if out["offset"]
-                                           else f", not significant at p < {alpha}."))
-    lof = out["lack_of_fit"]
-    if lof is not None:
-        test = (f"(replicate sd {out['pure_error']['sd']:.3g}, residual sd "
-                f"{out['resid_sd']:.3g}; lack of fit F {lof['F']:.2f}, p {lof['p']:.3g})")
+    if out["exact"]:
+        lines.append("Exact: the model describes every run to round-off (no scatter to test "
+                     "against, so no p-values); the terms that are not zero:")
+    for f in out["follows"]:
+        if ":" in f:
+            a, b = f.split(":")
+            lines.append(f"The mismatch follows {f}: the effect of {a} on {what} changes by "
+                         f"{size(f)} per {half(b)}, and that of {b} as much per half-range of "
+                         f"{a}{p(f)}.")
+        else:
+            lines.append(f"The mismatch follows {f}: {what} changes by {size(f)} per "
+                         f"{half(f)}{p(f)}" + (", at the other factors' centre." if
+                                                 out["model"] == "2fi" else "."))
+    if not out["follows"]:
+        lines.append(f"The mismatch follows no factor" + ("" if out["exact"] else
+                     f" at p < {alpha:g}") + f" ({out['n']} runs at {out['n_points']} points).")
+    lines.append(f"At the design centre {what} differs from {'1' if log else '0'} by "
+                 f"{size('Intercept')}" + (p("Intercept") + "." if out["offset"]
+                                           else f", not significant at p < {alpha:g}."))
+    lof, pure = out["lack_of_fit"], out["pure_error"]
+    if pure is not None and pure["identical"]:
+        lines.append("The simulated replicates are identical (one packing seed?): no DEM "
+                     "scatter to set the residual against, and the p-values count them as "
+                     "independent runs, which they are not.")
+    elif lof is not None:
+        test = (f"(replicate sd {pure['sd']:.3g}, residual sd {out['resid_sd']:.3g}; lack of "
+                f"fit F {lof['F']:.2f}, p {lof['p']:.3g})")
         if lof["p"] < alpha:
             lines.append(f"The points lie off the {out['model']} model by more than the "
                          f"simulation's replicate scatter {test}: the mismatch has structure it "
@@ -239,8 +364,13 @@ def _reading(out, alpha):
         else:
             lines.append(f"The points lie within the simulation's replicate scatter of the "
                          f"{out['model']} model {test}.")
-    elif out["pure_error"] is None:
+    elif pure is None and not out["exact"]:
         lines.append("No replicates: the residual cannot be set against the DEM scatter.")
+    rs = out["ref_scatter"]
+    if rs is not None and not out["exact"]:
+        lines.append(f"The reference's own replicates scatter by sd {rs['sd']:.3g} ({rs['df']} "
+                     "df); the tests take the reference as exact, so part of a lack of fit may "
+                     "be the reference's.")
     return lines
 
 
@@ -257,7 +387,11 @@ def markdown(out, pairs, factors, response="", with_points=True):
                      + f" | {r['sim']:.4g} | {int(r['sim_n'])} | {r['ref']:.4g} | "
                      + (f"{r['ratio']:.3f} |" if log else f"{r['difference']:+.4g} |"))
         L.append("")
-    L += ["| term | coef | se | p | " + ("per unit [%] |" if log else "95 % CI |"),
+    level = f"{100 * (1 - out['alpha']):g} %"
+    L += ["Factors coded on the paired runs: " + ", ".join(
+              f"{f} = ({f} - {mid:g}) / {h:g}" for f, (mid, h) in out["coding"].items())
+          + "; coefficients per half-range, the intercept at the centre.", "",
+          "| term | coef | se | p | " + ("per half-range [%] |" if log else f"{level} CI |"),
           "|---|---|---|---|---|"]
     for term, r in out["table"].iterrows():
         L.append(f"| {term} | {r['coef']:+.4g} | {r['se']:.3g} | {r['p']:.3g} | "

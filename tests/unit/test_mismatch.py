@@ -151,3 +151,65 @@ def test_a_decimal_comma_in_the_reference_is_refused_and_csv_is_never_overwritte
     new = tmp_path / "new.csv"
     assert lm.main(base[:1] + [str(TABLE6)] + base[2:] + ["--csv", str(new)]) == 0
     assert len(pd.read_csv(new)) == 17
+
+
+def test_natural_units_read_as_the_coded_design_with_the_offset_at_its_centre():
+    sim, ref = study(np.random.default_rng(6), lambda A, B, C: 0.08 * A - 0.05)
+    natural = {"A": (lambda a: -40.0 - 40.0 * a), "B": (lambda b: 270 + 30 * b),
+               "C": (lambda c: 0.9 + 0.3 * c)}          # Ln mm (level +1 = -80), r/min, m/s
+    nat = [d.assign(**{f: g(d[f]) for f, g in natural.items()}) for d in (sim, ref)]
+    coded, real = located(sim, ref, model="2fi"), located(*nat, model="2fi")
+    assert real["coding"]["A"] == (-40.0, 40.0) and real["coding"]["C"] == pytest.approx((0.9, 0.3))
+    assert coded["follows"] == real["follows"] and "A" in real["follows"]
+    for term in ("Intercept", "B", "C", "B:C"):
+        assert real["table"].loc[term, "coef"] == pytest.approx(coded["table"].loc[term, "coef"], abs=1e-12)
+    # Ln's coding runs the other way (-40 - 40 A): its coefficient changes sign, not size
+    assert real["table"].loc["A", "coef"] == pytest.approx(-coded["table"].loc["A", "coef"])
+    assert real["table"].loc["Intercept", "pct"] == pytest.approx(-4.9, abs=1.5)
+
+
+def test_a_design_that_cannot_tell_terms_apart_is_refused():
+    sim, ref = study(np.random.default_rng(7), lambda A, B, C: 0.1 * A)
+    const = [d.assign(D=1.0) for d in (sim, ref)]
+    with pytest.raises(ValueError, match="factor D does not vary"):
+        mismatch.locate(mismatch.paired(*const, FACTORS + ["D"], "P"), FACTORS + ["D"])
+    twin = [d.assign(rpm=250 + 50 * d["A"]) for d in (sim, ref)]
+    with pytest.raises(ValueError, match="terms A, rpm cannot be told apart"):
+        mismatch.locate(mismatch.paired(*twin, FACTORS + ["rpm"], "P"), FACTORS + ["rpm"])
+    for bad in (["A", "ratio"], ["A", "A"], ["A", "B:C"]):
+        with pytest.raises(ValueError, match="not allowed|given twice"):
+            mismatch.paired(sim, ref, bad, "P")
+
+
+def test_an_exact_constant_mismatch_names_no_factor():
+    _, ref = study(np.random.default_rng(8), lambda A, B, C: 0 * A)
+    sim = pd.concat([ref, ref.iloc[:3]]).assign(P=lambda d: 0.93 * d["P"])
+    out = located(sim, ref)
+    assert out["exact"] and out["follows"] == [] and out["offset"]
+    assert out["table"].loc["Intercept", "pct"] == pytest.approx(-7.0)
+    assert out["reading"][0].startswith("Exact:") and out["pure_error"]["identical"]
+
+
+def test_a_study_folder_keeps_its_line_numbers_and_only_its_ok_runs(tmp_path, capsys):
+    (tmp_path / "responses.csv").write_text(
+        "description,status,r.P\nrun01,ok,10\nrun02,failed,99\nrun03,ok,\nrun04,ok,12\n")
+    (tmp_path / "design_coded.csv").write_text(
+        "description,A\nrun01,-1\nrun02,0\nrun03,0\nrun04,1\n")
+    runs = mismatch.read_runs(tmp_path, ["A"], "r.P")
+    assert runs.index.tolist() == [2, 5] and runs["A"].tolist() == [-1.0, 1.0]
+    err = capsys.readouterr().err
+    assert "status is not 'ok' left out (line(s) 3)" in err and "without r.P left out (line(s) 4)" in err
+    (tmp_path / "design_coded.csv").write_text("description,A\nrun01,-1\nrun02,0\nrun04,1\nrun04,1\n")
+    with pytest.raises(ValueError, match=r"design_coded.csv:5: run 'run04' is listed twice"):
+        mismatch.read_runs(tmp_path, ["A"], "r.P")
+    (tmp_path / "design_coded.csv").write_text("description,A\nrun01,-1\nrun02,0\n")
+    with pytest.raises(ValueError, match=r"responses.csv:4: run 'run03' is not in design_coded.csv"):
+        mismatch.read_runs(tmp_path, ["A"], "r.P")
+
+
+def test_decimals_pair_a_papers_rounded_axial_points():
+    sim = pd.DataFrame({"A": [-1.41421, 0, 0, 1.41421, -1, 1], "P": [1.0, 2.0, 2.1, 3.0, 1.5, 2.5]})
+    ref = pd.DataFrame({"A": [-1.414, 0.0, 1.414, -1, 1], "P": [1.0, 2.0, 3.0, 1.5, 2.5]})
+    assert len(mismatch.paired(sim, ref, ["A"], "P")) == 4
+    p = mismatch.paired(sim, ref, ["A"], "P", decimals=2)
+    assert len(p) == 6 and p.attrs["unpaired_ref_points"] == 0
