@@ -114,9 +114,11 @@ def main(argv=None):
     a = ap.parse_args(argv)
     run = Path(a.run_dir)
     series = {f: records.run_file(run, f) for f in ("contact_trace.csv", "torque.csv")}
+    why = {"contact_trace.csv": "run the scene with contact_trace > 0",
+           "torque.csv": "the run's torque series; a frozen run may keep only its trace"}
     for f, path in series.items():
         if path is None:
-            print(f"error: {run / f}: missing (run the scene with contact_trace > 0)", file=sys.stderr)
+            print(f"error: {run / f}: missing ({why[f]})", file=sys.stderr)
             return 2
     rec = records.read_record(run)
     if rec is None:

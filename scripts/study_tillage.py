@@ -147,11 +147,14 @@ def seed_mismatch_lines(out):
             ref = mismatch.read_runs(paths.PAPER / name, symbols, col)
             pairs = mismatch.paired(sim, ref, symbols, r.column, col)
             fit = mismatch.locate(pairs, symbols, scale)
-            if fit["lack_of_fit"] and fit["lack_of_fit"]["p"] < 0.05:
-                fit = mismatch.locate(pairs, symbols, scale, model="2fi")
         except ValueError as exc:
             L += [f"### {r.name}: not compared ({exc})", ""]
             continue
+        if fit["lack_of_fit"] and fit["lack_of_fit"]["p"] < 0.05:
+            try:
+                fit = mismatch.locate(pairs, symbols, scale, model="2fi")
+            except ValueError as exc:     # e.g. too few points for the interactions
+                L += [f"(The interactions cannot be fitted: {exc}.)", ""]
         L += [f"### {r.name} against {name} ({fit['model']} terms; {fit['n']} runs at "
               f"{fit['n_points']} points)", ""] + mismatch.markdown(fit, pairs, symbols, r.name,
                                                                      with_points=False)

@@ -53,8 +53,10 @@ def _same(a, b):
 def changed_params(record, row, scene=None, given=None):
     """{name: (recorded, now)} for the parameters a finished run was made with that its table
     line (defaults filled in) now gives differently: a changed table value or a changed scene
-    default. Parameters the record does not know (declared since) are taken as unchanged: a new
-    mechanism's default is the plain model.
+    default. A parameter the record does not know (declared since) ran at what is now its
+    default (a new parameter's default is the rule before it, a new mechanism's the plain
+    model): with ``scene`` it is changed if the line gives another value (an old study resumed
+    with ``--set stubble_areal=1`` must redo its runs, not count them), unchanged otherwise.
 
     With ``scene`` (and ``given``, the columns the table sets), a changed profile preset too
     (``parameters.presets``): the record's ``eff.<name>`` result, or for a record from before
@@ -70,11 +72,18 @@ def changed_params(record, row, scene=None, given=None):
     >>> rec["results"]["eff.length"] = 1.0          # made when the smoke bin was 1.0 m
     >>> changed_params(rec, row, "tillage", {"profile", "seed"})
     {'length': (1.0, 0.6)}
+    >>> rec["results"]["eff.length"] = 0.6          # the record knows no stubble_areal: ran at 0
+    >>> changed_params(rec, dict(row, stubble_areal=1), "tillage", {"profile", "seed"})
+    {'stubble_areal': (0, 1)}
     """
     got = record.get("params") or {}
     diff = {k: (got[k], v) for k, v in row.items()
             if k != "description" and k in got and not _same(got[k], v)}
     if scene is not None:
+        defaults = parameters.defaults(scene)
+        for k, v in row.items():
+            if k not in got and k in defaults and not _same(defaults[k], v):
+                diff[k] = (defaults[k], v)
         res = record.get("results") or {}
         for k, v in parameters.presets(scene, row, given).items():
             was = res.get(f"eff.{k}", got.get(k))

@@ -65,8 +65,8 @@ from paddydem import csvinput
 SCALES = ("log", "diff")
 MODELS = ("linear", "2fi")
 #: column names :func:`paired` writes: a factor may not have one
-RESERVED = ("sim", "ref", "ref_n", "ref_sd", "ref_log_sd", "ratio", "log_ratio", "difference",
-            "Intercept")
+RESERVED = ("sim", "sim_n", "ref", "ref_n", "ref_sd", "ref_log_sd", "ratio", "log_ratio",
+            "difference", "Intercept")
 
 
 def check_factors(factors):
@@ -152,6 +152,9 @@ def read_runs(path, factors, response):
         resp, coded = path / "responses.csv", path / "design_coded.csv"
         df, _ = csvinput.read(resp)
         csvinput.require(df, ["description"], resp)
+        twice = df["description"][df["description"].duplicated()]
+        if len(twice):                # a run collected twice is no replicate
+            raise ValueError(f"{resp}:{twice.index[0]}: run {twice.iloc[0]!r} is listed twice")
         if not set(factors) <= set(df.columns) and coded.is_file():
             dc, _ = csvinput.read(coded)
             csvinput.require(dc, ["description"], coded)

@@ -205,6 +205,9 @@ def test_a_study_folder_keeps_its_line_numbers_and_only_its_ok_runs(tmp_path, ca
     (tmp_path / "design_coded.csv").write_text("description,A\nrun01,-1\nrun02,0\n")
     with pytest.raises(ValueError, match=r"responses.csv:4: run 'run03' is not in design_coded.csv"):
         mismatch.read_runs(tmp_path, ["A"], "r.P")
+    (tmp_path / "responses.csv").write_text("description,status,r.P\nrun01,ok,10\nrun01,ok,10\n")
+    with pytest.raises(ValueError, match=r"responses.csv:3: run 'run01' is listed twice"):
+        mismatch.read_runs(tmp_path, ["A"], "r.P")
 
 
 def test_decimals_pair_a_papers_rounded_axial_points():
