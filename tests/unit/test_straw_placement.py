@@ -86,5 +86,10 @@ def test_a_slice_keeps_the_seeds_stubble_per_m2_only_with_areal_spacing():
         assert len(plain) / (30.0 * width) == pytest.approx(12.0 * 0.30 / width, rel=0.01)
         assert len(areal) / (30.0 * width) == pytest.approx(12.0, rel=0.01)
         assert {y for _, y in areal} == {width / 2}
-    wide = clumps.stubble_positions((0.0, 30.0), (0.0, 0.9), areal=True)
-    assert len(wide) / 27.0 == pytest.approx(12.0, rel=0.01)
+    for width in (0.45, 0.9):              # one row in 0.45 m (8 per m2 at the row's spacing)
+        areal = clumps.stubble_positions((0.0, 30.0), (0.0, width), areal=True)
+        assert len(areal) / (30.0 * width) == pytest.approx(12.0, rel=0.01)
+    assert len(clumps.stubble_positions((0.0, 30.0), (0.0, 0.45))) / 13.5 == pytest.approx(8.0, rel=0.01)
+    # full rows: the same hills either way (to round-off)
+    assert np.allclose(clumps.stubble_positions((0, 3), (0, 0.9), True),
+                       clumps.stubble_positions((0, 3), (0, 0.9)), atol=1e-12)

@@ -375,9 +375,10 @@ def stubble_positions(x_range, y_range, areal=False):
     A bin narrower than the row spacing (a slice) gets one row along its centre. With the
     row's own hill spacing (0.278 m) that row puts 12 / 0.30 x 1 / width stubbles per m2 on
     the slice: 24 per m2 in a 0.15 m slice, twice the seed's 12 (between mirror side walls the
-    slice stands for rows 0.15 m apart). ``areal`` True spaces that row's hills 1 / (12 x
-    width) apart instead, so the slice holds the seed's stubble per m2 (the row then stands
-    for the rows a full-width bin would have, at the seed's density).
+    slice stands for rows 0.15 m apart); a width that is no multiple of 0.30 m gets the wrong
+    density too (0.45 m: one row, 8 per m2). ``areal`` True spaces the hills n_rows / (12 x
+    width) apart instead, so any bin holds the seed's stubble per m2 (to the whole count:
+    the rows then stand for the rows a full-width field has, at the seed's density).
 
     >>> len(stubble_positions((0.05, 1.45), (0.0, 0.15)))          # 0.278 m apart: 24 per m2
     5
@@ -390,13 +391,11 @@ def stubble_positions(x_range, y_range, areal=False):
     out = []
     width = y_range[1] - y_range[0]
     y0 = y_range[0] + 0.5 * (width % ROW_SPACING)
-    hill = HILL_SPACING
     if width < ROW_SPACING:
         ys = [0.5 * (y_range[0] + y_range[1])]
-        if areal:
-            hill = 1.0 / (STUBBLE_PER_M2 * width)
     else:
         ys = list(np.arange(y0 + 0.5 * ROW_SPACING, y_range[1], ROW_SPACING))
+    hill = len(ys) / (STUBBLE_PER_M2 * width) if areal else HILL_SPACING
     for y in ys:
         for x in np.arange(x_range[0] + 0.5 * hill, x_range[1], hill):
             out.append((float(x), float(y)))

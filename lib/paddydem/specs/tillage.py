@@ -202,10 +202,10 @@ PARAMS = [
           "indicator", "numerical"),
     Param("stubble", 1, "-", 0, 1, "add root stubbles (12 per m2 on 0.30 m rows)",
           "seed 001 §2.2 (36 per 3 m2)", kind="int"),
-    Param("stubble_areal", 0, "-", 0, 1, "in a bin narrower than the 0.30 m row spacing (a "
-          "slice): 1 = its one row's hills 1 / (12 per m2 x width) apart, the seed's stubble per "
-          "m2; 0 = the row's own 0.278 m, twice that in a 0.15 m slice (every study before "
-          "2026-12-24)", "seed 001 §2.2 (36 per 3 m2)", kind="int"),
+    Param("stubble_areal", 0, "-", 0, 1, "1 = the rows' hills n_rows / (12 per m2 x width) "
+          "apart, the seed's stubble per m2 in any bin; 0 = the row's own 0.278 m, which puts "
+          "twice that in a 0.15 m slice (its one row; every study before 2026-12-24)",
+          "seed 001 §2.2 (36 per 3 m2)", kind="int"),
     Param("stubble_jam_overlap", 0.5, "-", 0.0, 1.0, "a stubble with a member pushed deeper "
           "than this fraction of its radius into a blade, the tube or the frame is jammed "
           "(pinched by the blades, between two of them or against soil piled at a bin wall: "
