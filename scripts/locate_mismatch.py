@@ -2,7 +2,8 @@
 """Where a simulated study and a reference one differ, design point by design point.
 
     /usr/bin/python3 scripts/locate_mismatch.py SIM REF --factors A B C --response COL
-        [--ref-response COL] [--scale log|diff] [--model linear|2fi] [--csv FILE]
+        [--ref-response COL] [--scale log|diff] [--model linear|2fi] [--alpha A]
+        [--decimals N] [--csv FILE]
 
 SIM, REF: a CSV file (one row per run: the factor columns and the response), or a study folder
 (out/<study>, or a frozen one under data/) whose ``responses.csv`` is joined with its

@@ -33,7 +33,10 @@ def profile(run, step, x_from=None, x_to=None):
     try:
         rec = json.loads((run / "record.json").read_text())
         res, par = rec["results"], rec["params"]
-        tq = pd.read_csv(records.run_file(run, "torque.csv") or run / "torque.csv")
+        series = records.run_file(run, "torque.csv")
+        if series is None:
+            raise ValueError("no torque.csv or torque.csv.gz")
+        tq = pd.read_csv(series)
     except (OSError, ValueError, KeyError) as exc:
         raise ValueError(f"{run}: not a finished tillage run with torque.csv ({exc})") from None
     v, omega = float(par["forward_speed"]), float(res["omega_rad_s"])

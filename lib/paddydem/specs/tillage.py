@@ -200,7 +200,8 @@ PARAMS = [
     Param("straw_length", 0.0, "m", 0.0, 4.0, "straw is laid on x in [straw_start, straw_start + "
           "straw_length) (0 = to the bin end); straw far from the measured zone changes no "
           "indicator", "numerical"),
-    Param("stubble", 1, "-", 0, 1, "add root stubbles (12 per m2 on 0.30 m rows)",
+    Param("stubble", 1, "-", 0, 1, "add root stubbles (on 0.30 m rows; 12 per m2 with "
+          "stubble_areal 1 or in full rows)",
           "seed 001 §2.2 (36 per 3 m2)", kind="int"),
     Param("stubble_areal", 0, "-", 0, 1, "1 = the rows' hills n_rows / (12 per m2 x width) "
           "apart, the seed's stubble per m2 in any bin; 0 = the row's own 0.278 m, which puts "
