@@ -24,7 +24,7 @@ import io
 import numpy as np
 import pandas as pd
 
-__all__ = ["read", "numbers", "labels", "require"]
+__all__ = ["read", "numbers", "labels", "require", "unique"]
 
 
 def read(path, name=None):
@@ -123,6 +123,23 @@ def numbers(df, col, where, allow_empty=False):
         line = int(values.index[np.flatnonzero(values.isna().to_numpy())[0]])
         raise ValueError(f"{where}:{line}: column '{col}' is empty")
     return values.astype(float)
+
+
+def unique(df, col, where, noun=None):
+    """Raise naming the line of the first value of ``col`` that an earlier row has already
+    (``noun``: what a value is, for the message; default "column '<col>' value").
+
+    >>> df, _ = read(io.BytesIO(b"description\\nrun01\\nrun02\\nrun01\\n"), name="r.csv")
+    >>> unique(df, "description", "r.csv", noun="run")
+    Traceback (most recent call last):
+    ...
+    ValueError: r.csv:4: run 'run01' is listed twice
+    """
+    require(df, [col], where)
+    twice = df[col][df[col].duplicated()]
+    if len(twice):
+        raise ValueError(f"{where}:{twice.index[0]}: {noun or f'column {col!r} value'} "
+                         f"{twice.iloc[0]!r} is listed twice")
 
 
 def labels(df, col, where):

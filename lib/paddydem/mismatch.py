@@ -60,7 +60,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from paddydem import csvinput
+from paddydem import csvinput, rsm
 
 SCALES = ("log", "diff")
 MODELS = ("linear", "2fi")
@@ -152,15 +152,11 @@ def read_runs(path, factors, response):
         resp, coded = path / "responses.csv", path / "design_coded.csv"
         df, _ = csvinput.read(resp)
         csvinput.require(df, ["description"], resp)
-        twice = df["description"][df["description"].duplicated()]
-        if len(twice):                # a run collected twice is no replicate
-            raise ValueError(f"{resp}:{twice.index[0]}: run {twice.iloc[0]!r} is listed twice")
+        csvinput.unique(df, "description", resp, "run")   # a run collected twice is no replicate
         if not set(factors) <= set(df.columns) and coded.is_file():
             dc, _ = csvinput.read(coded)
             csvinput.require(dc, ["description"], coded)
-            twice = dc["description"][dc["description"].duplicated()]
-            if len(twice):
-                raise ValueError(f"{coded}:{twice.index[0]}: run {twice.iloc[0]!r} is listed twice")
+            csvinput.unique(dc, "description", coded, "run")
             extra = [c for c in dc.columns if c not in df.columns or c == "description"]
             lines = df.index
             df = df.merge(dc[extra], on="description", how="left", indicator=True)
@@ -235,13 +231,15 @@ def locate(pairs, factors, scale="log", model="linear", alpha=0.05):
     X = sm.add_constant(design_terms(coded, factors, model), has_constant="add")
     terms = list(X.columns[1:])
     n, k = len(pairs), len(terms)
-    groups = pairs.groupby(factors)
-    n_points = groups.ngroups
+    y = pairs[col].astype(float)
+    # pure error (the replicates' scatter about their point's mean, the DEM scatter): rsm's,
+    # which the Design-Expert ANOVA and fit summary use
+    ss_pe, df_pe = rsm._pure_error(pairs[factors], y.to_numpy())
+    n_points = n - df_pe
     if n_points < k + 2:
         raise ValueError(f"{n_points} paired design points: at least {k + 2} are needed for the "
                          f"{model} model's {k} term(s), its intercept and a residual")
     _check_rank(X)
-    y = pairs[col].astype(float)
     fit = sm.OLS(y, X).fit()
     # an exact fit (a constant factor between two tables, a deterministic rerun): no scatter,
     # so no test; what is not zero is then the mismatch
@@ -261,10 +259,7 @@ def locate(pairs, factors, scale="log", model="linear", alpha=0.05):
         table["pct"] = 100.0 * np.expm1(table["coef"])
     df_resid = int(fit.df_resid)
     resid_ms = float(fit.ssr / df_resid) if df_resid else float("nan")
-    # lack of fit: the residual split into the replicates' scatter about their point's mean
-    # (pure error, the DEM scatter) and the points' means about the model
-    ss_pe = float(((y - y.groupby([pairs[f] for f in factors]).transform("mean")) ** 2).sum())
-    df_pe = int(n - n_points)
+    # lack of fit: the residual split into pure error and the points' means about the model
     pure = lof = None
     if df_pe > 0:
         identical = ss_pe <= df_pe * (1e-10 * scale_y) ** 2
