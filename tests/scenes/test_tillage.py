@@ -691,3 +691,19 @@ def test_a_blow_up_goes_back_to_a_checkpoint_and_on_at_half_the_step(tmp_path):
     print("window torque [N m]: plain", off["results"]["torque_front_Nm"], "rolled back",
           fault["results"]["torque_front_Nm"])
     assert fault["results"]["torque_front_Nm"] == pytest.approx(off["results"]["torque_front_Nm"], rel=0.1)
+
+
+def test_stubble_areal_spaces_the_slices_hills_for_the_seeds_density(tmp_path):
+    """stubble_areal (clumps.stubble_positions, doctested there) reaches the scene: in a 0.15 m
+    slice the row's own hill spacing (0.278 m) puts 3 stubbles on a 1.0 m bin (x 0.05-0.95 m),
+    24 per m2; stubble_areal 1 spaces them 1 / (12 x 0.15) = 0.556 m apart for the seed's 12 per
+    m2 (2 stubbles), and the soil fills the missing root ball's place (the standard runs: 3 vs 5
+    stubbles, +83 soil spheres, data/tillage/stubble_areal_2026-12-24/). A few milliseconds of
+    tillage and no settling: the count is fixed when the bin is built."""
+    rows = [{"description": f"areal{a}", "profile": "smoke", "seed": 1, "length": 1.0,
+             "stubble": 1, "stubble_areal": a, "settle_time": 0.0, "duration": 0.004,
+             "window_start": 0.001, "window_end": 0.004} for a in (0, 1)]
+    plain, areal = [r["results"] for r in run_scene(tmp_path, rows)]
+    assert plain["n_stubble"] == 3 and areal["n_stubble"] == 2
+    # the same packing: one root ball fewer leaves more soil
+    assert areal["n_soil"] > plain["n_soil"]
