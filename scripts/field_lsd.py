@@ -5,12 +5,15 @@ LSD letters per indicator, from a CSV of plots (one row per replicate) or of pub
         --response burial_pct --response flatness_mm:ascending [--alpha 0.05] [--protected]
     /usr/bin/python3 scripts/field_lsd.py TABLE.csv --group treatment
         --summary burial_mean_pct:burial_sd_pct --n 3
+    /usr/bin/python3 scripts/field_lsd.py TABLE.csv --group treatment
+        --summary burial_mean_pct:burial_sd_pct --n n_plots
 
 ``--response COLUMN[:ascending]``: raw values per replicate; letters from the largest mean ('a'),
 or with ``:ascending`` from the smallest (an indicator where less is better, such as Table 13's
 flatness). ``--summary MEAN:SD[:ascending]``: a row per treatment with mean and sample sd, and
-``--n`` replicates each (Table 13: whether its +- is an sd and its n the 3 runs is not said;
-the letters depend on both, ``fieldstats.lsd_from_summary``). Empty cells are left out of that
+``--n`` replicates each: a whole number for every treatment, or a column of the table that
+gives each treatment its own (a trial with a lost plot). Table 13: whether its +- is an sd and
+its n the 3 runs is not said; the letters depend on both (``fieldstats.lsd_from_summary``). Empty cells are left out of that
 indicator. Writes ``report.md`` (mean +- sd and letter per treatment and indicator, with the
 ANOVA's F and p and the LSD), ``lsd_<indicator>.csv`` (treatment, mean, sd, n, letter),
 ``pairs_<indicator>.csv`` (i, j, diff, lsd, se, significant, p) and ``summary.json`` (with the
@@ -55,6 +58,22 @@ def _spec(text, option, parts, columns=()):
     return [b.strip() for b in bits], ascending
 
 
+def _replicates(df, n, keep, path):
+    """Replicates behind each kept summary row: ``n`` a whole number >= 2 for all, or the name
+    of a column holding each row's (checked where ``keep``)."""
+    if isinstance(n, int):
+        return n
+    if n not in df.columns:
+        raise ValueError(f"--n {n!r}: neither a whole number nor a column of {path}")
+    v = csvinput.numbers(df, n, path, allow_empty=True)
+    bad = keep & ~(v.notna() & (v >= 2) & (v == v.round()))
+    if bad.any():
+        line = int(bad.index[np.flatnonzero(bad.to_numpy())[0]])
+        raise ValueError(f"{path}:{line}: column '{n}' = {df[n][line]!r}: replicates behind a "
+                         "mean with an sd must be a whole number >= 2")
+    return [int(x) for x in v[keep]]
+
+
 def analyse(df, path, group, responses, summaries, n, alpha, protected):
     """{indicator: (summary, pairs, ascending)} for every --response and --summary (the ANOVA
     in ``summary.attrs``: F, df_treat, df_error, mse, p_anova)."""
@@ -93,6 +112,7 @@ def analyse(df, path, group, responses, summaries, n, alpha, protected):
         m = csvinput.numbers(df, mcol, path, allow_empty=True)
         sd = csvinput.numbers(df, scol, path, allow_empty=True)
         keep = m.notna() & sd.notna()
+        ns = _replicates(df, n, keep, path)
         negative = keep & (sd < 0)
         if negative.any():
             line = int(negative.index[np.flatnonzero(negative.to_numpy())[0]])
@@ -100,7 +120,7 @@ def analyse(df, path, group, responses, summaries, n, alpha, protected):
         tr = treatment[keep].tolist()
         if len(tr) < 2:
             raise ValueError(f"{path}: columns '{mcol}' / '{scol}': fewer than 2 treatments with values")
-        s, p = fieldstats.lsd_from_summary(m[keep].tolist(), sd[keep].tolist(), n, alpha=alpha,
+        s, p = fieldstats.lsd_from_summary(m[keep].tolist(), sd[keep].tolist(), ns, alpha=alpha,
                                            names=tr, descending=not asc, protected=protected)
         out[mcol] = (s, p, asc)
     if not out:
@@ -134,7 +154,8 @@ def main(argv=None):
     ap.add_argument("--group", required=True, help="the treatment column")
     ap.add_argument("--response", action="append", default=[], metavar="COLUMN[:ascending]")
     ap.add_argument("--summary", action="append", default=[], metavar="MEAN:SD[:ascending]")
-    ap.add_argument("--n", type=int, default=None, help="replicates behind each summary mean")
+    ap.add_argument("--n", default=None, metavar="N|COLUMN",
+                    help="replicates behind each summary mean: a number, or a column giving each row's")
     ap.add_argument("--alpha", type=float, default=0.05)
     ap.add_argument("--protected", action="store_true",
                     help="no pair differs unless the ANOVA's F test does (Fisher's protected LSD)")
@@ -144,8 +165,10 @@ def main(argv=None):
     try:
         if not 0 < args.alpha < 1:
             raise ValueError(f"--alpha {args.alpha}: must lie in (0, 1)")
-        if args.n is not None and args.n < 2:
-            raise ValueError(f"--n {args.n}: a summary's sd needs >= 2 replicates")
+        if args.n is not None and args.n.strip().lstrip("+-").isdigit():
+            args.n = int(args.n)
+            if args.n < 2:
+                raise ValueError(f"--n {args.n}: a summary's sd needs >= 2 replicates")
         out = Path(args.out) if args.out else paths.OUT / f"lsd_{path.stem}"
         if out.exists():
             raise ValueError(f"{out}: exists; choose another --out (nothing is overwritten)")

@@ -107,3 +107,46 @@ def test_columns_with_colons_and_duplicate_headers(field_lsd, tmp_path, capsys):
     assert field_lsd([str(dup), "--group", "g", "--response", "y", "--out", str(tmp_path / "c")]) == 2
     assert "dup.csv:1: column 'g' appears twice in the header" in capsys.readouterr().err
     assert not (tmp_path / "c").exists()
+
+
+def test_summaries_with_their_own_n_read_as_the_replicates_do(field_lsd, tmp_path, capsys):
+    """--n COLUMN: each treatment's own replicate count. Montgomery's cotton trial with a lost
+    plot (35 %: 4 of 5) summarised to mean, sd and n gives the replicates' F, MSE and letters;
+    the same summary at a common --n 5 does not (its pooled MSE weighs 35 % as 5 plots)."""
+    raw = {k: (v[:4] if k == "35%" else v) for k, v in COTTON.items()}
+    plots = tmp_path / "plots.csv"
+    pd.DataFrame([{"cotton": k, "strength": v} for k, vs in raw.items() for v in vs]) \
+        .to_csv(plots, index=False)
+    summ = tmp_path / "summ.csv"
+    pd.DataFrame([{"cotton": k, "mean": pd.Series(v).mean(), "sd": pd.Series(v).std(),
+                   "plots": len(v)} for k, v in raw.items()]).to_csv(summ, index=False)
+    assert field_lsd([str(plots), "--group", "cotton", "--response", "strength",
+                      "--out", str(tmp_path / "r")]) == 0
+    assert field_lsd([str(summ), "--group", "cotton", "--summary", "mean:sd", "--n", "plots",
+                      "--out", str(tmp_path / "s")]) == 0, capsys.readouterr().err
+    assert field_lsd([str(summ), "--group", "cotton", "--summary", "mean:sd", "--n", "5",
+                      "--out", str(tmp_path / "c")]) == 0
+    by = {d: json.loads((tmp_path / d / "summary.json").read_text())["indicators"]
+          for d in "rsc"}
+    r, s, c = by["r"]["strength"], by["s"]["mean"], by["c"]["mean"]
+    assert s["F"] == pytest.approx(r["F"], rel=1e-9) and s["mse"] == pytest.approx(r["mse"], rel=1e-9)
+    assert s["df_error"] == r["df_error"] == 19 and c["df_error"] == 20
+    assert [t["n"] for t in s["treatments"]] == [5, 5, 5, 5, 4]
+    assert [t["letter"] for t in s["treatments"]] == [t["letter"] for t in r["treatments"]]
+    assert c["mse"] != pytest.approx(r["mse"], rel=1e-3)
+
+
+@pytest.mark.parametrize("n, message", [
+    ("plots", "summ.csv:3: column 'plots' = '1': replicates behind a mean with an sd must be a whole number >= 2"),
+    ("reps", "--n 'reps': neither a whole number nor a column of"),
+    ("1", "--n 1: a summary's sd needs >= 2 replicates"),
+])
+def test_a_bad_replicate_count_is_one_line(field_lsd, tmp_path, capsys, n, message):
+    summ = tmp_path / "summ.csv"
+    summ.write_text("cotton,mean,sd,plots\nA,9.8,3.35,5\nB,15.4,3.13,1\nC,17.6,2.07,5\n")
+    out = tmp_path / "o"
+    assert field_lsd([str(summ), "--group", "cotton", "--summary", "mean:sd", "--n", n,
+                      "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0], err
+    assert not out.exists()
