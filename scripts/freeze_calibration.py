@@ -15,7 +15,9 @@ the output root it ran in (default ``paths.OUT``, i.e. ``$PADDYDEM_OUT`` or ``ou
   design's heaps, under verify), ``shear_jd``, ``joint_v1``, ``shear_check_j1``, ...).
 
 Stages shared by the studies of a profile (the PB; the shear with ``shear_pins_first``) live in
-``calib_<profile>_*`` and are frozen with each study that used them.
+``calib_<profile>_*`` and are frozen with each study that used them: the PB of another heap
+protocol in ``calib_<profile>_lift<v>_pb``, the shear of other shear targets in
+``calib_<profile>_t<hash>_shear_*`` (the summary's ``shared_prefixes``).
 """
 import argparse
 import json
@@ -33,39 +35,52 @@ from paddydem import paths, records    # noqa: E402
 GROUPS = {"pb": r"pb", "shear": r"shear_(f|v\d+|check|c\d+v\d+|check_c\d+|jd|check_j\d+)",
           "sa": r"sa(_centre)?", "bbd": r"bbd",
           "verify": r"(verify|joint)\d+|verify_c\d+r\d+|shear_joint|joint_d|joint_v\d+"}
-#: the stages shared by the studies of a profile (calib_<profile>_<stage>)
-SHARED = r"pb|shear_(f|v\d+)"
+#: the stages shared by the studies of a profile (calib_<profile>_<stage>), by group
+SHARED = {"pb": r"pb", "shear": r"shear_(f|v\d+)"}
 FILES = ("summary.json", "pb_anova.md", "bbd_anova.md")
 
 
-def stage_dirs(out_root, study, profile):
+def stage_dirs(out_root, study, profile, shared=None):
     """{group: [(stage name, sub-study dir)]} of the study's sub-studies and the shared ones of
-    its profile, each in name order.
+    its profile, each in name order. ``shared``: {group: prefix} of the shared sub-studies it
+    used (summary ``shared_prefixes``; default ``calib_<profile>`` for both, as in the studies
+    before them).
 
     >>> import tempfile, os
     >>> root = Path(tempfile.mkdtemp())
     >>> for n in ["calib_standard_pb", "calib_standard_shear_f", "calib_standard_a28_sa",
     ...           "calib_standard_a26_sa", "calib_standard_a26_sa_centre", "calib_standard_a26_verify0",
     ...           "calib_standard_a26_shear_check", "calib_standard_a26", "calib_standard_a26_shear_c1v0",
-    ...           "calib_standard_a26_verify_c1r0", "calib_standard_a26_shear_check_c1"]:
+    ...           "calib_standard_a26_verify_c1r0", "calib_standard_a26_shear_check_c1",
+    ...           "calib_standard_t0badc0de_shear_f", "calib_standard_a26_t0badc0de_sa"]:
     ...     os.mkdir(root / n)
     >>> {g: [s for s, _ in v] for g, v in stage_dirs(root, "calib_standard_a26", "standard").items()}  # doctest: +NORMALIZE_WHITESPACE
     {'pb': ['pb'], 'shear': ['shear_c1v0', 'shear_check', 'shear_check_c1', 'shear_f'],
      'sa': ['sa', 'sa_centre'], 'bbd': [], 'verify': ['verify0', 'verify_c1r0']}
+
+    Another soil's study (its own shear targets) takes the PB and its own soil's shear stage:
+
+    >>> soil = {"pb": "calib_standard", "shear": "calib_standard_t0badc0de"}
+    >>> got = stage_dirs(root, "calib_standard_a26_t0badc0de", "standard", soil)
+    >>> [(s, d.name) for s, d in got["shear"]], [s for s, _ in got["pb"]], [s for s, _ in got["sa"]]
+    ([('shear_f', 'calib_standard_t0badc0de_shear_f')], ['pb'], ['sa'])
     """
     import re
+    shared = shared or {g: f"calib_{profile}" for g in SHARED}
     found = {g: [] for g in GROUPS}
     for d in sorted(Path(out_root).iterdir()):
         if not d.is_dir():
             continue
         if d.name.startswith(f"{study}_"):
             stage = d.name[len(study) + 1:]
-        elif d.name.startswith(f"calib_{profile}_"):
-            stage = d.name[len(f"calib_{profile}_"):]
-            if not re.fullmatch(SHARED, stage):
-                continue          # another study of the profile (calib_standard_a28_sa, ...)
         else:
-            continue
+            # a shared stage of this study's prefixes; another study's (calib_standard_a28_sa)
+            # or another soil's (calib_standard_t<hash>_shear_f) is not
+            stage = next((d.name[len(p) + 1:] for g, p in shared.items()
+                          if d.name.startswith(f"{p}_")
+                          and re.fullmatch(SHARED[g], d.name[len(p) + 1:])), None)
+            if stage is None:
+                continue
         for g, pat in GROUPS.items():
             if re.fullmatch(pat, stage):
                 found[g].append((stage, d))
@@ -79,8 +94,8 @@ def freeze(out_root, study, dest):
     summary = src / "summary.json"
     if not summary.is_file():
         raise SystemExit(f"error: {summary}: no such file (is {study!r} a study in {out_root}?)")
-    profile = json.loads(summary.read_text())["profile"]
-    groups = stage_dirs(out_root, study, profile)
+    meta = json.loads(summary.read_text())
+    groups = stage_dirs(out_root, study, meta["profile"], meta.get("shared_prefixes"))
     try:
         with records.new_dir_whole(dest) as tmp:    # all or nothing: no half-written freeze
             return _write(src, groups, tmp)

@@ -1,16 +1,26 @@
 """Calibration study on YADE: accumulation angle (repose) and direct shear, end to end.
 
     PYTHONPATH=lib python3 scripts/study_calibration.py --profile smoke
-    PYTHONPATH=lib python3 scripts/study_calibration.py --profile standard [--target-angle 36.0]
-        [--target-shear 50e3:59e3,100e3:85e3,150e3:111e3] [--lift-speed 0.05] [--study NAME] [-j 1]
+    PYTHONPATH=lib python3 scripts/study_calibration.py --profile standard [--targets FILE]
+        [--target-angle 36.0] [--target-shear 50e3:59e3,100e3:85e3,150e3:111e3] [--skip-shear]
+        [--lift-speed 0.05] [--study NAME] [-j 1]
     PYTHONPATH=lib python3 scripts/study_calibration.py --profile paper -j 2   # 5,400-sphere heaps
 
 Every simulation goes through yade-batch tables and run records (:mod:`paddydem.batch`); finished
 runs are never redone, so an interrupted study resumes where it stopped. Output in
 ``out/<study>/`` (study default ``calib_<profile>_a<target>``, with ``_lift<v>`` for a
-``--lift-speed`` other than the profile's): one sub-study per stage
+``--lift-speed`` other than the profile's, ``_t<hash>`` for shear targets other than the
+repository's, ``_noshear`` with ``--skip-shear``): one sub-study per stage
 (``<study>_pb``, ``_sa``, ``_bbd``, ``_shear_f``, ``_shear_v<k>``, ``_verify<k>``,
-``_shear_check``), ``summary.json``, PNG figures.
+``_shear_check``), ``summary.json`` (the targets with their sources, ``criteria``: each
+criterion's end-state error, tolerance and ``reached``; ``reached``: all of them), PNG figures.
+A study run again removes its earlier figures first; each is drawn again when its stage ends.
+
+Targets: ``--targets FILE`` (the layout of ``data/targets/calibration_targets.json``, the
+default), each value overridden by ``--target-angle`` / ``--target-shear``; the file is not
+read when both are given. ``--skip-shear`` calibrates the angle alone and needs no shear
+targets. The smoke profile runs one heap and one shear (at the target stress nearest 100 kPa)
+and reports their misses; it calibrates nothing (``calibrated`` false).
 
 Stages (standard profile; ``data/calibration/profiles.json``, ranges ``data/calibration/ranges.csv``,
 targets ``data/targets/calibration_targets.json`` unless given on the command line)
@@ -68,6 +78,7 @@ soil-soil rolling friction stays at the shear's value (``shear_held``), and the 
 runs in batches until it crosses the target (``sa_sequential``).
 """
 import argparse
+import hashlib
 import json
 import math
 import re
@@ -287,6 +298,13 @@ def stage_sa(study, facs, keep, pb, base, prof, target, jobs, centre_seeds=None)
         r["description"] = f"{r['description']}_{tag}"
     rows, y, stop = run_sa_path(study, rows, maximise, centre_run, prof, target, jobs)
     best = int(np.argmin(np.abs(y - target)))
+    bracketed = bool(len(y) and y.min() <= target <= y.max())
+    if not bracketed:
+        # said, not stopped: the BBD around the nearest step and the refinement may still
+        # reach it, but a target beyond every step is likely beyond the screened ranges
+        # (data/calibration/ranges.csv)
+        log(f"WARNING: the steepest path did not cross {target:g} deg: its heaps read "
+            f"{y.min():.2f}-{y.max():.2f} deg; the target may lie outside the screened ranges")
     centre_vals = {f.name: float(rows[best][f.name]) for f in kf}
     half = {f.name: abs(path[f.name].iloc[1] - path[f.name].iloc[0]) if len(path) > 1 else f.half_range
             for f in kf}
@@ -295,7 +313,7 @@ def stage_sa(study, facs, keep, pb, base, prof, target, jobs, centre_seeds=None)
         if half[f.name] <= 1e-6 * abs(f.half_range):
             half[f.name] = 0.5 * abs(f.half_range)
     return {"path": [dict(r, angle_deg=float(a)) for r, a in zip(rows, y)], "best_step": best,
-            "stopped": stop,
+            "stopped": stop, "bracketed": bracketed,
             "best_description": rows[best]["description"],
             "centre": centre_vals, "half_range": half, "maximise": maximise, "key": key,
             "direction_from": centre_run or {"pb_mean": centre}}
@@ -575,12 +593,13 @@ def pool_rounds(rounds, best, target):
 
 # ------------------------------------------------------------------ stage 6: direct shear
 def stress_suffix(sigma):
-    """The end of a shear run's description that names its normal stress [Pa]: ``_<kPa>k``.
+    """The end of a shear run's description that names its normal stress [Pa]: ``_<kPa>k``,
+    the decimal point as ``p`` (``read_targets`` refuses stresses that share a suffix).
 
-    >>> stress_suffix(50e3)
-    '_50k'
+    >>> stress_suffix(50e3), stress_suffix(50.4e3)
+    ('_50k', '_50p4k')
     """
-    return f"_{int(sigma / 1e3)}k"
+    return f"_{sigma / 1e3:.6g}k".replace(".", "p")
 
 
 def shear_rows(shear_base, knobs, sigmas, tag, seeds=None, extra=()):
@@ -1166,12 +1185,105 @@ def shear_pngs(study, best, sigmas, tvec, out_dir):
 
 
 # ------------------------------------------------------------------ main
+def read_targets(args):
+    """(target angle [deg], shear targets {normal stress [Pa]: shear stress [Pa]} or None,
+    sources) from the command line and the targets file (``--targets``, default
+    ``calibration.TARGETS_FILE``). The file is read when it is given or when the command line
+    leaves a target to it; with ``--skip-shear`` it needs no shear section and the shear
+    targets may be None. ``sources``: where each came from, and the file with its sha256."""
+    need = args.target_angle is None or (args.target_shear is None and not args.skip_shear)
+    tg, source_file = None, None
+    if args.targets is not None or need:
+        path = Path(args.targets) if args.targets is not None else calibration.TARGETS_FILE
+        tg = calibration.load_targets(path, shear=not args.skip_shear)
+        source_file = {"path": str(path), "sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
+    if args.target_angle is not None:
+        target, angle_source = calibration.check_angle_target(args.target_angle), "command line"
+    else:
+        target = float(tg["angle_of_repose_deg"]["value"])
+        angle_source = tg["angle_of_repose_deg"]["source"]
+    if args.target_shear is not None:
+        if not args.target_shear.strip():
+            raise ValueError("--target-shear '': give sigma:tau pairs [Pa], e.g. 50e3:59e3,100e3:85e3")
+        shear_t, shear_source = calibration.parse_shear_targets(args.target_shear), "command line"
+    elif tg is not None and "direct_shear" in tg:
+        shear_t = calibration.check_shear_targets(tg["direct_shear"]["targets_Pa"])  # float keys
+        shear_source = tg["direct_shear"]["source"]
+    else:
+        shear_t, shear_source = None, None          # --skip-shear, a file without shear
+    if shear_t is not None:
+        names = [stress_suffix(x) for x in shear_t]
+        clash = [x for x in shear_t if names.count(stress_suffix(x)) > 1]
+        if clash:
+            raise ValueError(f"shear targets at {clash[0]:.12g} and {clash[1]:.12g} Pa: normal stresses "
+                             "must differ in their first 6 digits (a run is named by its stress in kPa)")
+    return target, shear_t, {"angle": angle_source, "shear": shear_source, "file": source_file}
+
+
+def shear_tag(shear_t, skip_shear=False):
+    """The end of a study's name for its soil: ``''`` with the repository's shear targets,
+    ``'_noshear'`` for an angle-only study, else ``'_t<8 hex>'`` of the targets (two soils in
+    one output root get their own studies and shared shear stages).
+
+    >>> shear_tag({50e3: 60e3, 100e3: 90e3})
+    '_teea13a68'
+    """
+    if skip_shear:
+        return "_noshear"
+    try:
+        repo = calibration.check_shear_targets(calibration.load_targets()["direct_shear"]["targets_Pa"])
+    except ValueError:
+        repo = None
+    if shear_t == repo:
+        return ""
+    return "_t" + hashlib.sha1(json.dumps(sorted(shear_t.items())).encode()).hexdigest()[:8]
+
+
+def verdict(summary, prof):
+    """{criterion: {reached, error_pct, tolerance_pct, detail}} of the study's end state: the
+    angle (mean over the verification seeds) and, unless the study skipped it, the shear at
+    every stress; what ``summary["reached"]`` combines. The end state is the last round's
+    (``final`` after coupling rounds): a criterion an earlier round met is not the end state's.
+
+    >>> prof = {"angle_tolerance_pct": 0.5, "shear_tolerance_pct": 3.0}
+    >>> v = verdict({"verification": {"best": {"error_pct": 0.3}},
+    ...              "final": {"angle": {"error_pct": -0.7},
+    ...                        "shear_check": {"err_pct": [1.0, -2.0, 2.5]}}}, prof)
+    >>> v["angle"]["reached"], v["shear"]["reached"], v["shear"]["detail"]
+    (False, True, 'worst stress 2.50 % against 3 %')
+    """
+    end = summary.get("final") or {}
+    angle = end.get("angle") or summary["verification"]["best"]
+    out = {"angle": {"error_pct": angle["error_pct"], "tolerance_pct": prof["angle_tolerance_pct"]}}
+    out["angle"]["detail"] = f"{angle['error_pct']:+.2f} % against {prof['angle_tolerance_pct']:g} %"
+    check = end.get("shear_check") or summary.get("shear_check")
+    if check is not None:
+        worst = max(abs(e) for e in check["err_pct"])
+        out["shear"] = {"error_pct": list(check["err_pct"]), "tolerance_pct": prof["shear_tolerance_pct"],
+                        "detail": f"worst stress {worst:.2f} % against {prof['shear_tolerance_pct']:g} %"}
+    for c in out.values():
+        err = c["error_pct"]
+        c["reached"] = bool(max(abs(e) for e in (err if isinstance(err, list) else [err]))
+                            <= c["tolerance_pct"])
+    return out
+
+
+#: what the study writes into its folder besides summary.json (drawn again as stages finish)
+DRAWN = ("pb_pareto.png", "response_surface.png", "heap.png", "shear_curves.png",
+         "mohr_coulomb.png", "pb_anova.md", "bbd_anova.md")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--profile", default="standard", choices=["smoke", "standard", "paper"])
-    ap.add_argument("--target-angle", type=float, default=None, help="target angle [deg]")
+    ap.add_argument("--targets", default=None, metavar="FILE",
+                    help="targets file in the layout of data/targets/calibration_targets.json "
+                    "(the default); --target-angle / --target-shear override its values")
+    ap.add_argument("--target-angle", type=float, default=None,
+                    help="target angle [deg], in (0, 90)")
     ap.add_argument("--target-shear", default=None,
-                    help="target shear stresses 'sigma:tau,...' [Pa], e.g. 50e3:59e3,100e3:85e3")
+                    help="target shear stresses 'sigma:tau,...' [Pa], at least two stresses "
+                    "in the shear scene's servo range, e.g. 50e3:59e3,100e3:85e3")
     ap.add_argument("--lift-speed", type=float, default=None,
                     help="the heap's cylinder lifting speed [m/s] (default: the profile's). The "
                     "angle depends on it (standard heap: about -5 deg per doubling, "
@@ -1179,7 +1291,8 @@ def main(argv=None):
                     "measurement the target comes from, scaled to the same Froude number")
     ap.add_argument("--study", default=None)
     ap.add_argument("-j", "--jobs", type=int, default=1)
-    ap.add_argument("--skip-shear", action="store_true")
+    ap.add_argument("--skip-shear", action="store_true",
+                    help="calibrate the angle alone (no shear targets needed)")
     ap.add_argument("--redo-stale", action="store_true", help="redo finished runs made with other "
                     "parameters (changed scene defaults); otherwise they stop the study")
     args = ap.parse_args(argv)
@@ -1187,11 +1300,12 @@ def main(argv=None):
     REDO_STALE = args.redo_stale
     prof = json.loads((CAL / "profiles.json").read_text())[args.profile]
     try:
-        tg = calibration.load_targets()         # the file's targets, checked there
-        target = calibration.check_angle_target(args.target_angle) \
-            if args.target_angle is not None else float(tg["angle_of_repose_deg"]["value"])
-        shear_t = calibration.parse_shear_targets(args.target_shear) if args.target_shear else \
-            calibration.check_shear_targets(tg["direct_shear"]["targets_Pa"])  # float keys
+        target, shear_t, sources = read_targets(args)
+        if args.study is not None and not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.+-]*", args.study):
+            raise ValueError(f"--study {args.study!r}: a name of letters, digits and _.+- "
+                             "(it names folders in the output root)")
+        if args.jobs < 1:
+            raise ValueError(f"-j {args.jobs}: at least 1 job")
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -1211,37 +1325,58 @@ def main(argv=None):
         if args.lift_speed != base["lift_speed"]:
             protocol = f"_lift{args.lift_speed:g}".replace(".", "p")
         base["lift_speed"] = args.lift_speed
-    study = args.study or f"calib_{args.profile}_a{target:g}".replace(".", "p") + protocol
+    # shear targets other than the repository's get their own study and shared shear stage
+    # names: two soils calibrated in one output root must not rewrite each other's tables
+    soil = shear_tag(shear_t, args.skip_shear)
+    study = args.study or f"calib_{args.profile}_a{target:g}".replace(".", "p") + protocol + soil
     out_dir = paths.study_dir(study)
     summary = {"profile": args.profile, "target_angle_deg": target,
-               "target_angle_source": "command line" if args.target_angle is not None
-               else tg["angle_of_repose_deg"]["source"],
-               "target_shear_Pa": {str(k): v for k, v in shear_t.items()},
-               "lift_speed_m_s": base["lift_speed"]}
+               "target_angle_source": sources["angle"],
+               "target_shear_Pa": None if shear_t is None else {str(k): v for k, v in shear_t.items()},
+               "target_shear_source": sources["shear"],
+               "targets_file": sources["file"],
+               "lift_speed_m_s": base["lift_speed"],
+               # sub-studies shared with other studies: the PB (per heap protocol), the shear
+               # (per soil) -- scripts/freeze_calibration.py freezes them from these
+               "shared_prefixes": {"pb": shared + protocol, "shear": shared + soil}}
+    # figures and tables of an earlier invocation (other options, or cut off) go: each is drawn
+    # again when its stage finishes, from the runs, which are kept
+    old = [f for f in DRAWN if (out_dir / f).is_file()]
+    for f in old:
+        (out_dir / f).unlink()
+    if old:
+        log(f"removed {len(old)} figure(s) and table(s) of an earlier invocation of {study} "
+            "(drawn again as their stages finish)")
 
     def save_summary():
         # after every stage, so that a study cut off later keeps what it has
         tables.atomic_write_text(out_dir / "summary.json",
                                  json.dumps(summary, indent=1, default=float))
     if not prof["calibrate"]:
-        # smoke: one tiny run per scene type
+        # smoke: one tiny run per scene type; no calibration at this size, but the misses
+        # against the targets given are reported (what the standard profile's loop would
+        # start from). The shear runs at the target stress nearest 100 kPa
+        summary["calibrated"] = False
+        summary["reached"] = None
+        summary["note"] = ("smoke profile: one heap and one shear run, no calibration; the "
+                           "errors are the uncalibrated scenes' misses")
         df = run_rows("repose", study, "smoke_repose", [dict(base, seed=1, description="repose1")],
                       args.jobs)
-        ds = run_rows("shear", study, "smoke_shear", [dict(prof["shear"], seed=1,
-                                                            description="shear1")], args.jobs)
-        summary.update(angle_deg=float(df["r.angle_deg"].iloc[0]),
-                       tau_peak_Pa=float(ds["r.tau_peak_Pa"].iloc[0]))
-        # no calibration at this size, but the misses against the targets given are reported
-        # (what the standard profile's loop would start from)
+        summary.update(angle_deg=float(df["r.angle_deg"].iloc[0]))
         summary["angle_error_pct"] = 100.0 * (summary["angle_deg"] - target) / target
-        sigma = float(ds["p.normal_stress"].iloc[0])
-        if sigma in shear_t:
+        text = (f"smoke ok (no calibration): angle {summary['angle_deg']:.2f} deg "
+                f"({summary['angle_error_pct']:+.1f} % against {target:g} deg)")
+        if shear_t is not None and not args.skip_shear:
+            sigma = min(shear_t, key=lambda x: abs(x - 100e3))
+            ds = run_rows("shear", study, "smoke_shear",
+                          [dict(prof["shear"], seed=1, normal_stress=sigma,
+                                description="shear" + stress_suffix(sigma))], args.jobs)
+            summary.update(tau_peak_Pa=float(ds["r.tau_peak_Pa"].iloc[0]), tau_sigma_Pa=sigma)
             summary["tau_error_pct"] = 100.0 * (summary["tau_peak_Pa"] - shear_t[sigma]) / shear_t[sigma]
+            text += (f", tau {summary['tau_peak_Pa']:.0f} Pa at {sigma:g} Pa "
+                     f"({summary['tau_error_pct']:+.1f} % against {shear_t[sigma]:.0f} Pa)")
         save_summary()
-        log(f"smoke ok: angle {summary['angle_deg']:.2f} deg ({summary['angle_error_pct']:+.1f} % "
-            f"against {target:g} deg), tau {summary['tau_peak_Pa']:.0f} Pa at {sigma:g} Pa"
-            + (f" ({summary['tau_error_pct']:+.1f} % against {shear_t[sigma]:.0f} Pa)"
-               if "tau_error_pct" in summary else ""))
+        log(text)
         return 0
     facs = load_factors()
     # 1. PB
@@ -1271,7 +1406,7 @@ def main(argv=None):
         centres = {f.name: f.centre for f in facs}
         shear_base = dict(prof["shear"], seed=1, **{k: centres.get(k, base.get(k))
                                                     for k in SHEAR_FROM_HEAP})
-        shear_done = stage_shear(shared, clip_params(shear_base, "shear"), prof,
+        shear_done = stage_shear(shared + soil, clip_params(shear_base, "shear"), prof,
                                  shear_t, args.jobs)
         sbest, hist, sigmas, tvec, reach, smodel = shear_done
         summary["shear"] = {"best": sbest, "history": hist, "model_reach": reach, "order": "first",
@@ -1401,7 +1536,13 @@ def main(argv=None):
             heap_png(study, best, best["seeds"][0], out_dir / "heap.png")
         log(f"final: angle {best['mean']:.2f} deg ({best['error_pct']:+.2f} %), shear "
             f"{np.round(np.array(check['tau_Pa']) / 1e3, 2)} kPa, err {np.round(check['err_pct'], 2)} %")
+    summary["calibrated"] = True
+    summary["criteria"] = verdict(summary, prof)
+    summary["reached"] = all(c["reached"] for c in summary["criteria"].values())
     save_summary()
+    log("verdict: " + "; ".join(
+        f"{k} {'reached' if c['reached'] else 'NOT reached'} ({c['detail']})"
+        for k, c in summary["criteria"].items()))
     log(f"summary -> {out_dir / 'summary.json'}")
     return 0
 

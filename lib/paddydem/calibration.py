@@ -299,18 +299,37 @@ def parse_shear_targets(text):
     return check_shear_targets(out)
 
 
-def load_targets(path=None):
-    """Targets of the calibration (``data/targets/calibration_targets.json``): dict name -> value,
+#: the repository's targets (a study may give its own file, ``--targets``)
+TARGETS_FILE = paths.TARGETS / "calibration_targets.json"
+
+
+def _no_duplicate_keys(pairs):
+    keys = [k for k, _ in pairs]
+    for k in keys:
+        if keys.count(k) > 1:
+            raise ValueError(f"key {k!r} given twice")
+    return dict(pairs)
+
+
+def load_targets(path=None, shear=True):
+    """Targets of the calibration (``path``, default :data:`TARGETS_FILE`): dict name -> value,
     the angle and the shear targets checked (:func:`check_angle_target`,
-    :func:`check_shear_targets`; errors name the file and the field)."""
-    p = path or (paths.TARGETS / "calibration_targets.json")
+    :func:`check_shear_targets`; errors name the file and the field). ``shear`` False: a file
+    without ``direct_shear`` is accepted (an angle-only calibration); a section that is there
+    is checked all the same. A key given twice in one object, or a target that is not a JSON
+    number, is refused (a JSON reader would keep the last or convert it silently)."""
+    p = path or TARGETS_FILE
     try:
         with open(p) as fh:
-            data = json.load(fh)
+            data = json.load(fh, object_pairs_hook=_no_duplicate_keys)
     except OSError as exc:
         raise ValueError(f"{p}: cannot read ({exc.strerror or exc})") from None
     except json.JSONDecodeError as exc:
         raise ValueError(f"{p}: not JSON ({exc})") from None
+    except ValueError as exc:
+        raise ValueError(f"{p}: {exc}") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{p}: must hold a JSON object (angle_of_repose_deg, direct_shear)")
 
     def field(*keys):
         node = data
@@ -335,10 +354,16 @@ def load_targets(path=None):
                        where=f"{p}: angle_of_repose_deg.value")
     unit(("angle_of_repose_deg",), "deg")
     source("angle_of_repose_deg")
+    if not shear and "direct_shear" not in data:
+        return data
     shear = field("direct_shear", "targets_Pa")
     if not isinstance(shear, dict):
         raise ValueError(f"{p}: direct_shear.targets_Pa must map normal stress [Pa] to target "
                          "shear stress [Pa]")
+    for sigma, tau in shear.items():
+        if isinstance(tau, bool) or not isinstance(tau, (int, float)):
+            raise ValueError(f"{p}: direct_shear.targets_Pa[{sigma!r}] = {tau!r}: must be a "
+                             "number [Pa]")
     shear = check_shear_targets(shear, where=f"{p}: direct_shear.targets_Pa")
     source("direct_shear")
     # the cited cohesion and friction angle, where given, must be the line the targets lie on

@@ -16,6 +16,13 @@ from paddydem import calibration, paths
     (["--target-shear", "50e3:6e4"], "at least 2 are needed"),
     (["--target-shear", "5e7:1,1e5:2"], "normal stress 5e+07 Pa outside the allowed range [1000, 1e+06]"),
     (["--target-shear", "5e4:1,5e4:2"], "normal stress 50000 Pa given twice"),
+    (["--target-shear", " "], "--target-shear '': give sigma:tau pairs [Pa]"),
+    (["--target-shear", "50e3:59e3,50e3+1e-9:59e3,100e3:85e3"], "not a pair of numbers"),
+    (["--target-shear", "50000:59e3,50000.0000001:59.1e3,100e3:85e3"],
+     "shear targets at 50000 and 50000.0000001 Pa: normal stresses must differ in their first 6 digits"),
+    (["--study", "../elsewhere"], "--study '../elsewhere': a name of letters, digits and _.+-"),
+    (["-j", "0"], "-j 0: at least 1 job"),
+    (["--targets", "no_such_targets.json"], "no_such_targets.json: cannot read"),
 ])
 def test_a_bad_target_stops_the_study_before_it_starts(argv, message, refused):
     assert message in refused("study_calibration", argv + ["--profile", "smoke"])
@@ -68,3 +75,68 @@ def test_the_targets_files_units_sources_and_line_are_checked(tmp_path, edit, me
     with pytest.raises(ValueError) as exc:
         calibration.load_targets(p)
     assert message in str(exc.value) and "\n" not in str(exc.value)
+
+
+def test_duplicate_keys_and_targets_that_are_not_numbers_are_refused(tmp_path):
+    """A JSON reader keeps the last of two equal keys and float() reads "59210": both would
+    calibrate against something the file does not plainly say."""
+    text = (paths.TARGETS / "calibration_targets.json").read_text()
+    data = json.loads(text)
+    p = tmp_path / "targets.json"
+    p.write_text(text.replace('"targets_Pa": {', '"targets_Pa": {"50000": 1.0, ', 1))
+    with pytest.raises(ValueError, match="targets.json: key '50000' given twice"):
+        calibration.load_targets(p)
+    for bad in ("59210", True):
+        d = json.loads(text)
+        d["direct_shear"]["targets_Pa"]["50000"] = bad
+        p.write_text(json.dumps(d))
+        with pytest.raises(ValueError, match=r"direct_shear.targets_Pa\['50000'\] = .*: must be a number"):
+            calibration.load_targets(p)
+    # an angle-only file: refused for a calibration with the shear, read for one without
+    p.write_text(json.dumps({"angle_of_repose_deg": data["angle_of_repose_deg"]}))
+    with pytest.raises(ValueError, match="no field direct_shear"):
+        calibration.load_targets(p)
+    assert "direct_shear" not in calibration.load_targets(p, shear=False)
+
+
+def test_a_targets_file_and_an_angle_only_study(load_script, tmp_path):
+    """--targets FILE: the study's targets and their sources come from it (sha256 recorded); an
+    angle-only file serves --skip-shear; with both targets on the command line the repository's
+    file is not read at all (a broken one stops nothing)."""
+    mod = load_script("study_calibration")
+    data = json.loads((paths.TARGETS / "calibration_targets.json").read_text())
+    own = dict(data, angle_of_repose_deg=dict(data["angle_of_repose_deg"], value=31.5,
+                                              source="our own heap, 2026"),
+               direct_shear={"targets_Pa": {"50000": 40e3, "100000": 65e3},
+                             "source": "our own shear box, 2026"})
+    f = tmp_path / "soil.json"
+    f.write_text(json.dumps(own))
+
+    def args(*argv):
+        ap = mod.argparse.Namespace(targets=None, target_angle=None, target_shear=None,
+                                    skip_shear=False)
+        for k, v in zip(argv[::2], argv[1::2]):
+            setattr(ap, k, v)
+        return ap
+    target, shear, src = mod.read_targets(args("targets", str(f)))
+    assert target == 31.5 and shear == {50e3: 40e3, 100e3: 65e3}
+    assert src["angle"] == "our own heap, 2026" and src["shear"] == "our own shear box, 2026"
+    assert src["file"]["path"] == str(f) and len(src["file"]["sha256"]) == 64
+    # a soil of its own: its own study and shared shear stage names
+    assert mod.shear_tag(shear).startswith("_t") and mod.shear_tag(shear, skip_shear=True) == "_noshear"
+    assert mod.shear_tag(calibration.check_shear_targets(data["direct_shear"]["targets_Pa"])) == ""
+    angle_only = tmp_path / "angle.json"
+    angle_only.write_text(json.dumps({"angle_of_repose_deg": own["angle_of_repose_deg"]}))
+    target, shear, src = mod.read_targets(args("targets", str(angle_only), "skip_shear", True))
+    assert target == 31.5 and shear is None and src["shear"] is None
+    with pytest.raises(ValueError, match="no field direct_shear"):
+        mod.read_targets(args("targets", str(angle_only)))
+    # both on the command line: no file read
+    mod.calibration.TARGETS_FILE, keep = tmp_path / "missing.json", mod.calibration.TARGETS_FILE
+    try:
+        target, shear, src = mod.read_targets(args("target_angle", 28.0, "target_shear", "50e3:40e3,100e3:65e3"))
+        assert (target, src["file"], src["angle"], src["shear"]) == (28.0, None, "command line", "command line")
+        with pytest.raises(ValueError, match="missing.json: cannot read"):
+            mod.read_targets(args("target_angle", 28.0))
+    finally:
+        mod.calibration.TARGETS_FILE = keep

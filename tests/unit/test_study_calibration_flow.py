@@ -753,3 +753,53 @@ def test_shear_rounds_on_the_check_panel_leave_the_check_where_they_ended(
         # the PB centre, 3 J/m2 (data/calibration/ranges.csv 0-6)
         d_se = chk["params"]["surface_energy"] - 3.0
         assert np.allclose(chk["tau_Pa"], best["tau_Pa"], atol=SE_GAIN * abs(d_se) + 5.0)
+
+
+def test_another_soils_shear_targets_get_their_own_study_and_shear_stage(study, load_script,
+                                                                          capsys):
+    """Two soils in one output root: the repository's targets and other shear targets at the
+    same angle. The other soil's study and its shared shear stage carry a tag of its targets,
+    the PB stays shared, each summary says where its targets came from and gives a verdict
+    per criterion, and freeze_calibration takes the study's own shear stage."""
+    mod, calls, out = study
+    assert mod.main(["--profile", "standard", "--target-angle", "27"]) == 0
+    other = "50e3:50e3,100e3:75e3,150e3:100e3"
+    assert mod.main(["--profile", "standard", "--target-angle", "27", "--target-shear", other]) == 0
+    tag = mod.shear_tag(mod.calibration.parse_shear_targets(other))
+    a, b = (json.loads((out / n / "summary.json").read_text())
+            for n in ("calib_standard_a27", f"calib_standard_a27{tag}"))
+    assert a["target_shear_source"] != "command line" and b["target_shear_source"] == "command line"
+    assert b["target_shear_Pa"] == {"50000.0": 50e3, "100000.0": 75e3, "150000.0": 100e3}
+    assert a["shared_prefixes"] == {"pb": "calib_standard", "shear": "calib_standard"}
+    assert b["shared_prefixes"] == {"pb": "calib_standard", "shear": f"calib_standard{tag}"}
+    shear_studies = {st for sc, _, _, st, _ in calls if sc == "shear"}
+    assert "calib_standard" in shear_studies and f"calib_standard{tag}" in shear_studies
+    for s in (a, b):
+        c = s["criteria"]
+        assert set(c) == {"angle", "shear"} and s["reached"] == (c["angle"]["reached"] and c["shear"]["reached"])
+        assert s["steepest"]["bracketed"] in (True, False)
+    # the other soil's check reads its own targets: the strength it reached is its own line's
+    assert b["criteria"]["shear"]["reached"], b["criteria"]
+    log = capsys.readouterr().out
+    assert log.count("verdict: angle") == 2
+    freeze = load_script("freeze_calibration")
+    groups = freeze.stage_dirs(out, f"calib_standard_a27{tag}", "standard", b["shared_prefixes"])
+    assert {d.name for _, d in groups["shear"]} >= {f"calib_standard{tag}_shear_f"}
+    # (the made-up runs make only the shear's folders; the PB's prefix is in the doctest)
+    assert not any(d.name.startswith("calib_standard_shear") for _, d in groups["shear"])
+
+
+def test_an_angle_only_study_and_a_target_beyond_the_path(study, capsys):
+    """--skip-shear: no shear run, no shear criterion, a study name of its own; a target the
+    steepest path never crosses is said (a warning and ``bracketed`` false), and the verdict
+    says it was not reached."""
+    mod, calls, out = study
+    assert mod.main(["--profile", "standard", "--target-angle", "27", "--skip-shear"]) == 0
+    s = json.loads((out / "calib_standard_a27_noshear" / "summary.json").read_text())
+    assert set(s["criteria"]) == {"angle"} and s["reached"] == s["criteria"]["angle"]["reached"]
+    assert not any(sc == "shear" for sc, *_ in calls)
+    assert mod.main(["--profile", "standard", "--target-angle", "80", "--skip-shear"]) == 0
+    s = json.loads((out / "calib_standard_a80_noshear" / "summary.json").read_text())
+    log = capsys.readouterr().out
+    assert s["steepest"]["bracketed"] is False and "did not cross 80 deg" in log
+    assert s["reached"] is False and "angle NOT reached" in log
