@@ -37,8 +37,9 @@ def main(argv=None):
                          "(default: the column's min and max); repeat, in symbol order A, B, ...")
     ap.add_argument("--response", action="append", default=[],
                     metavar="COLUMN[:GOAL[:IMPORTANCE[:LOW:HIGH[:TARGET]]]]",
-                    help="a response column; GOAL minimize|maximize|target|none, IMPORTANCE "
-                         "1-5, LOW:HIGH desirability limits (default the observed range)")
+                    help="a response column; GOAL minimize|maximize|target|in_range|none "
+                         "(in_range: a constraint, LOW:HIGH needed), IMPORTANCE 1-5, LOW:HIGH "
+                         "desirability limits (default the observed range)")
     ap.add_argument("--model", default="quadratic", choices=sorted(doe_analysis.MODELS),
                     help="starting model family (default quadratic)")
     ap.add_argument("--terms", action="append", default=[], metavar="[COLUMN=]T1,T2,...",
@@ -82,8 +83,13 @@ def main(argv=None):
             data, facs, resps, model=args.model, terms=terms or None, reduce=not args.no_reduce,
             alpha_out=args.alpha_out, block=args.block, seed=args.seed)
     except (ValueError, KeyError) as exc:
-        print(f"error: {exc.args[0] if isinstance(exc, KeyError) else exc}", file=sys.stderr)
+        msg = str(exc.args[0] if isinstance(exc, KeyError) else exc)
+        if not msg.startswith(str(args.runs)) and not msg.startswith("--"):
+            msg = f"{args.runs}: {msg}"          # the model's checks name the response only
+        print(f"error: {msg}", file=sys.stderr)
         return 2
+    for note in info["notes"]:
+        print(f"warning: {note}", file=sys.stderr)
     summary["input"] = info
     summary["provenance"] = doe_analysis.provenance(["scripts/analyse_doe.py", *argv])
     dest = doe_analysis.write_outputs(out, summary, fits, facs)

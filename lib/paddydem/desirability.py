@@ -377,8 +377,14 @@ def _distinct(points, scores, min_distance, limit=None):
     return kept
 
 
+#: [coded, max-norm] solutions closer than this are one optimum: L-BFGS-B polishes a flat top
+#: from different starts to points ~0.006 apart (Derringer-Suich's tread compound: ten "best
+#: solutions" within 0.006 of each other, 2026-12-25)
+DISTINCT = 0.05
+
+
 def optimize(predictors, goals, factor_bounds_coded=None, n_starts=64, seed=0, factors=None,
-             include_in_range=False, min_distance=1e-3):
+             include_in_range=False, min_distance=DISTINCT):
     """Maximise the overall desirability D over a box in coded factor space (Design-Expert's
     numerical optimisation).
 
@@ -392,7 +398,8 @@ def optimize(predictors, goals, factor_bounds_coded=None, n_starts=64, seed=0, f
     each polished by L-BFGS-B on -log D (floored at :data:`LOG_FLOOR`) plus a penalty on the
     distance outside every goal's limits; for k <= 3 a dense grid (201, 61^2 or 31^3 points) is
     scored too and its best points are polished as extra starts, so the answer does not hinge on
-    the random starts. Every candidate is scored with the exact D; the best is returned, with
+    the random starts. Every polished candidate is scored with the exact D (the grid's points
+    only start the polish: L-BFGS-B ends no worse than it starts); the best is returned, with
     the distinct local optima (coded max-norm distance > ``min_distance``) in ``.solutions``.
     """
     bounds = _bounds(factor_bounds_coded, factors)
@@ -408,7 +415,6 @@ def optimize(predictors, goals, factor_bounds_coded=None, n_starts=64, seed=0, f
         grid_scores = np.where(np.isnan(grid_scores), -1.0, grid_scores)
         best_grid = _distinct(grid, grid_scores, 0.1 * float(np.min(hi - lo)), limit=8)
         starts.append(grid[best_grid])
-        candidates.append(grid[best_grid])
     starts = np.vstack(starts)
     for x0 in starts:
         fit = _scipy_optimize.minimize(problem.objective, x0, method="L-BFGS-B", bounds=list(map(tuple, bounds)))
@@ -446,7 +452,7 @@ def evaluate(point_coded, predictors, goals, factors=None, include_in_range=Fals
     return problem.result(x, starts=0)
 
 
-def table(results, n=10, min_distance=1e-3):
+def table(results, n=10, min_distance=DISTINCT):
     """The best ``n`` distinct solutions as a DataFrame, like Design-Expert's solutions list:
     ``number``, coded columns (by symbol), natural columns (by factor name, when known), one
     column per prediction, ``desirability``, ``selected`` (True on the best row).

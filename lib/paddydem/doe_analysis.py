@@ -49,7 +49,7 @@ MODELS = {"linear": rsm.linear_terms,
           "2fi": lambda s: rsm.linear_terms(s) + rsm.interaction_terms(s),
           "quadratic": rsm.quadratic_terms}
 
-_GOALS = ("minimize", "maximize", "target", "none")
+_GOALS = ("minimize", "maximize", "target", "in_range", "none")
 
 #: a run coded beyond this [-] is an input error (LOW:HIGH of another column or unit), not a
 #: design point: a rotatable central composite's axial alpha is 2.83 at 6 factors, 4 at 8
@@ -122,7 +122,7 @@ def parse_response(spec, columns=None):
     >>> parse_response("M_pct:best")
     Traceback (most recent call last):
     ...
-    ValueError: --response 'M_pct:best': GOAL must be one of minimize, maximize, target, none
+    ValueError: --response 'M_pct:best': GOAL must be one of minimize, maximize, target, in_range, none
     """
     name, fields = _split(spec, columns)
     parts = [name] + fields
@@ -154,6 +154,10 @@ def parse_response(spec, columns=None):
             raise ValueError(f"--response {spec!r}: TARGET must lie strictly between LOW and HIGH")
     elif out["target"] is not None:
         raise ValueError(f"--response {spec!r}: TARGET is only for a target goal")
+    if out["goal"] == "in_range" and out["low"] is None:
+        # a constraint on the observed range would hold everywhere the runs went
+        raise ValueError(f"--response {spec!r}: an in_range goal needs LOW:HIGH (the range "
+                         "the response must stay in)")
     return out
 
 
@@ -256,6 +260,12 @@ def load_runs(path, factor_specs, response_specs, coded=False, block=None):
         c = x.to_numpy() if coded else np.asarray(f.code(x.to_numpy()), float)
         data[sym] = c
         n_out = int(np.sum(np.abs(c) > 1 + 1e-9))
+        if coded and (n_out == len(c) or np.max(np.abs(c)) > MAX_CODED):
+            # natural units under --coded: an equation of -1579 + 9.56 A otherwise
+            raise ValueError(f"{path}: column '{spec['name']}' runs {x.min():g}..{x.max():g}, "
+                             f"but --coded reads coded levels (at least one run within -1..+1 "
+                             f"and none beyond +-{MAX_CODED:g}): leave out --coded for columns "
+                             "in natural units")
         if not coded and (n_out == len(c) or np.max(np.abs(c)) > MAX_CODED):
             # LOW:HIGH of another column (swapped factors) or in other units: every run far
             # outside; a design's own points lie within [-1, 1] or at a composite's axial
@@ -281,9 +291,32 @@ def load_runs(path, factor_specs, response_specs, coded=False, block=None):
                                            spec["low"], spec["high"], spec["target"]))
     if block:
         data[BLOCK] = csvinput.labels(df, block, path)
+    notes = []
+    if from_data:
+        levels = {f.description: set(np.round(data[f.symbol], 6)) for f in factors
+                  if f.description in from_data}
+        odd = [n for n, lv in levels.items() if len(lv) > 3]
+        if odd:
+            # a composite's axial runs taken as its +-1: coded coefficients unlike Design-Expert's
+            notes.append(f"{', '.join(odd)}: more than 3 levels and no LOW:HIGH, so the extreme "
+                         "runs are coded +-1; for a central composite give the factorial levels "
+                         "as LOW:HIGH (the coded equation depends on it, the natural one does not)")
+    used = [spec["name"] for spec in factor_specs] + [r["column"] for r in response_specs]
+    again = df.duplicated(subset=used)
+    if again.any():
+        lines = [int(i) for i in df.index[again]]
+        notes.append(f"{path}: line(s) {', '.join(map(str, lines[:8]))}{' ...' if len(lines) > 8 else ''} "
+                     "repeat an earlier line in every factor and response; counted as replicates "
+                     "(pure error), which a pasted row is not")
+    for r in responses:
+        empty = [int(i) for i in data.index[data[r.name].isna()]]
+        if empty:
+            notes.append(f"{path}: column '{r.name}' is empty on line(s) "
+                         f"{', '.join(map(str, empty[:8]))}{' ...' if len(empty) > 8 else ''}: "
+                         f"those runs are left out of its fit ({len(data) - len(empty)} runs)")
     info = {"path": str(path), "sha256": hashlib.sha256(raw).hexdigest(), "rows": int(len(df)),
             "outside_low_high": outside, "coded_by_data_range": from_data,
-            "block_column": block}
+            "block_column": block, "notes": notes}
     return data, factors, responses, info
 
 
@@ -313,9 +346,19 @@ def _check_model(data, factors, responses, terms_by_response, block):
             raise ValueError(f"{r.name}: {n} runs for {p} coefficients of the model "
                              f"({', '.join(terms)}{' + blocks' if block else ''}): a fit needs "
                              "more runs than coefficients (choose a smaller --model or --terms)")
-        if np.linalg.matrix_rank(X.to_numpy()) < p:
+        M = X.to_numpy()
+        if np.linalg.matrix_rank(M) < p:
+            # name the terms the runs cannot tell from the ones before them (in model order:
+            # a 2^3 factorial with centre points has A2 = B2 = C2, the curvature only)
+            keep, aliased = [], []
+            for j, col in enumerate(X.columns):
+                if np.linalg.matrix_rank(M[:, keep + [j]]) > len(keep):
+                    keep.append(j)
+                else:
+                    aliased.append(col)
             raise ValueError(f"{r.name}: the runs cannot separate every term of the model "
-                             f"({', '.join(terms)}; aliased): choose a smaller --model or --terms")
+                             f"({', '.join(terms)}): {', '.join(aliased)} aliased with the terms "
+                             "before them; choose a smaller --model or --terms")
 
 
 def analyse(data, factors, responses, model="quadratic", terms=None, reduce=True, alpha_out=0.1,
@@ -396,6 +439,7 @@ def report_markdown(summary, fits, factors):
     if summary["input"]["outside_low_high"]:
         L += ["", "Runs outside [-1, +1]: " + ", ".join(
             f"{k} {v}" for k, v in summary["input"]["outside_low_high"].items())]
+    L += [f"\n**Input:** {n}." for n in summary["input"].get("notes", [])]
     L += [f"\n**Note:** {n}." for n in summary.get("model_notes", [])]
     for name, r in summary["responses"].items():
         fit = fits[name]
@@ -432,6 +476,15 @@ def report_markdown(summary, fits, factors):
               "| # | " + " | ".join(cols) + " |", "|---" * (len(cols) + 1) + "|"]
         for row in opt["solutions"]:
             L.append(f"| {row['number']} | " + " | ".join(f"{row[c]:.6g}" for c in cols) + " |")
+        if opt.get("intervals"):
+            L += ["", "Point prediction at the selected solution (a confirmation run is judged "
+                  "by the PI; the mean of n runs by a narrower one, `RSMFit.confirmation`):", "",
+                  "| response | predicted | 95 % CI of the mean | 95 % PI of one run | df |",
+                  "|---|---:|---|---|---:|"]
+            for name, c in opt["intervals"].items():
+                L.append(f"| {name} | {c['predicted']:.6g} | {c['ci_low']:.6g} .. "
+                         f"{c['ci_high']:.6g} | {c['pi_low']:.6g} .. {c['pi_high']:.6g} | "
+                         f"{int(c['df'])} |")
         if opt.get("notes"):
             L += [""] + [f"**Note:** {n}." for n in opt["notes"]]
     return "\n".join(L) + "\n"
@@ -460,7 +513,13 @@ def write_outputs(dest, summary, fits, factors):
     ``pareto_<response>.png``           |t| of the starting model's terms
     ``surfaces.png``                    contours of the kept models over each factor pair
                                         (2-4 factors; the others at their centre)
-    ``optimum.csv``                     the best desirability solutions (with goals)
+    ``optimum.csv``                     the best desirability solutions (with goals), distinct
+                                        by more than ``desirability.DISTINCT`` coded: number,
+                                        coded columns (symbols), natural columns (factor
+                                        names), one prediction per response, desirability,
+                                        selected; ``summary["optimum"]["intervals"]``: per
+                                        response the predicted mean at the selected one, its
+                                        95 % CI and the 95 % PI of one new run [response unit]
     """
     from paddydem import records
     files = summary["files"] = paths.file_stems(fits)

@@ -614,9 +614,31 @@ class RSMFit:
         ``coded``: DataFrame with the symbol columns, a Series indexed by symbol, or an array of
         shape (n, k) / (k,) with columns in :attr:`symbols` order.  Returns a 1-D ndarray.
         """
+        if not isinstance(coded, (pd.DataFrame, pd.Series)):
+            # arrays (the optimiser's millions of single points): numpy only; the frame path
+            # below cost ~10 ms a point, most of an optimisation's time
+            arr = np.asarray(coded, dtype=float)
+            arr = arr.reshape(1, -1) if arr.ndim == 1 else arr
+            if arr.ndim != 2 or arr.shape[1] != len(self.symbols):
+                raise ValueError(f"coded points must have {len(self.symbols)} columns "
+                                 f"({''.join(self.symbols)}), got shape {arr.shape}")
+            powers, beta = self._polynomial()
+            return np.prod(arr[:, None, :] ** powers[None, :, :], axis=2) @ beta
         frame = self._coded_frame(coded)
         X = _model_matrix(frame, self.terms, self.symbols)      # blocked fits: the block average
         return X.values @ self.coefficients[X.columns].values
+
+    def _polynomial(self):
+        """(exponents [term, symbol], coefficients [term]) of the model, the intercept first
+        (what :meth:`predict` evaluates on arrays); cached."""
+        cache = getattr(self, "_poly_cache", None)
+        if cache is None:
+            names = [INTERCEPT] + list(self.terms)
+            powers = np.array([[term_exponents(t).get(sym, 0) for sym in self.symbols]
+                               for t in names], dtype=float).reshape(len(names), len(self.symbols))
+            cache = (powers, self.coefficients[names].to_numpy(dtype=float))
+            self._poly_cache = cache
+        return cache
 
     def confirmation(self, coded, n=1, level=0.95):
         """Design-Expert's point prediction / confirmation of one coded point: the predicted mean

@@ -220,6 +220,14 @@ def analyse(data, factors, responses, alpha_out=0.1, hierarchical=True, n_starts
                               "goals": [g.__dict__ for g in goals],
                               # the distinct local optima, best first (Design-Expert's list)
                               "solutions": desirability.table(best, n=10).to_dict(orient="records")}
+        # Design-Expert's point prediction at the selected solution: the 95 % CI of the mean
+        # and the PI of one new run per response (what a confirmation run is judged against)
+        x0 = [best.coded[sym] for sym in symbols]
+        summary["optimum"]["intervals"] = {
+            name: {k: float(v) for k, v in f.confirmation(x0, n=1).items()
+                   if k in ("predicted", "se_mean", "se_pred", "ci_low", "ci_high", "pi_low",
+                            "pi_high", "df", "level")}
+            for name, f in fits.items()}
         notes = optimum_notes(fits, goals, float(best.D))
         if notes:
             summary["optimum"]["notes"] = notes

@@ -433,3 +433,80 @@ def test_the_report_gives_each_equation_once(runs_csv, tmp_path, capsys):
     assert rc == 0, err
     text = (out / "report.md").read_text()
     assert text.count("Coded: `PC_kW") == 1 and text.count("Natural units: `M_pct") == 1
+
+
+#: Montgomery's Example 11.2 (the CCD above) with its viscosity and molecular weight, the
+#: multi-response example of his section 11.3.4: maximise yield, viscosity on 65 (62-68), Mn
+#: in range 3200-3400
+CCD_THREE = CCD_YIELD.assign(
+    visc=[62, 60, 66, 59, 72, 69, 68, 70, 71, 68, 71, 58, 57],
+    Mn=[2940, 3470, 3680, 3890, 3480, 3200, 3410, 3290, 3500, 3360, 3020, 3630, 3150])
+
+
+def test_in_range_goal_point_prediction_and_distinct_solutions(tmp_path, capsys):
+    """An in_range goal is a constraint (Design-Expert): the optimum keeps Mn in 3200-3400;
+    the selected solution carries each response's 95 % CI and PI, which statsmodels gives too;
+    the solutions listed lie apart."""
+    import statsmodels.formula.api as smf
+    csv = tmp_path / "ccd3.csv"
+    CCD_THREE.to_csv(csv, index=False)
+    out = tmp_path / "o"
+    rc, _, err = _run([csv, "--factor", "time:80:90", "--factor", "temp:170:180",
+                       "--response", "y:maximize:3:78.5:80", "--response", "visc:target:3:62:68:65",
+                       "--response", "Mn:in_range:3:3200:3400", "--no-reduce", "--out", out], capsys)
+    assert rc == 0, err
+    opt = json.loads((out / "summary.json").read_text())["optimum"]
+    assert 3200 <= opt["predictions"]["Mn"] <= 3400 and opt["D"] > 0
+    a, b = (opt["natural"]["time"] - 85) / 5, (opt["natural"]["temp"] - 175) / 5
+    d = CCD_THREE.assign(A=(CCD_THREE["time"] - 85) / 5, B=(CCD_THREE["temp"] - 175) / 5)
+    for name in ("y", "visc", "Mn"):
+        m = smf.ols(f"{name} ~ A + B + A:B + I(A**2) + I(B**2)", d).fit()
+        pr = m.get_prediction(pd.DataFrame({"A": [a], "B": [b]})).summary_frame(alpha=0.05)
+        got = opt["intervals"][name]
+        assert got["predicted"] == pytest.approx(pr["mean"].iloc[0], rel=1e-9)
+        assert (got["ci_low"], got["ci_high"]) == pytest.approx(
+            (pr["mean_ci_lower"].iloc[0], pr["mean_ci_upper"].iloc[0]), rel=1e-9)
+        assert (got["pi_low"], got["pi_high"]) == pytest.approx(
+            (pr["obs_ci_lower"].iloc[0], pr["obs_ci_upper"].iloc[0]), rel=1e-9)
+    assert "95 % PI of one run" in (out / "report.md").read_text()
+    sol = pd.read_csv(out / "optimum.csv")[["A", "B"]].to_numpy()
+    for i in range(len(sol)):
+        for j in range(i):
+            assert np.abs(sol[i] - sol[j]).max() > 0.05
+    # an in_range goal needs its range
+    rc, _, err = _run([csv, "--factor", "time:80:90", "--factor", "temp:170:180",
+                       "--response", "Mn:in_range", "--out", tmp_path / "x"], capsys)
+    assert rc == 2 and "an in_range goal needs LOW:HIGH" in err
+
+
+def test_input_the_fit_would_misread_is_said(tmp_path, capsys):
+    """Natural units under --coded are refused as natural mode refuses LOW:HIGH of another
+    column; a composite coded by its own range, pasted duplicate rows and empty response cells
+    are warnings on stderr and in the report; an aliased model names its aliased terms and every
+    error names the file."""
+    csv = tmp_path / "ccd.csv"
+    CCD_YIELD.to_csv(csv, index=False)
+    rc, _, err = _run([csv, "--coded", "--factor", "time", "--factor", "temp", "--response", "y",
+                       "--out", tmp_path / "c"], capsys)
+    assert rc == 2 and "but --coded reads coded levels" in err and not (tmp_path / "c").exists()
+    rc, _, err = _run([csv, "--factor", "time", "--factor", "temp", "--response", "y",
+                       "--out", tmp_path / "r"], capsys)
+    assert rc == 0 and "time, temp: more than 3 levels and no LOW:HIGH" in err
+    pasted = pd.concat([CCD_YIELD, CCD_YIELD.iloc[:2]], ignore_index=True)
+    pasted.loc[3, "y"] = None
+    pasted.to_csv(csv, index=False)
+    rc, _, err = _run([csv, "--factor", "time:80:90", "--factor", "temp:170:180", "--response", "y",
+                       "--out", tmp_path / "d"], capsys)
+    assert rc == 0
+    assert "ccd.csv: line(s) 15, 16 repeat an earlier line in every factor and response" in err
+    assert "column 'y' is empty on line(s) 5: those runs are left out of its fit (14 runs)" in err
+    assert "repeat an earlier line" in (tmp_path / "d" / "report.md").read_text()
+    # a 2^3 factorial with centre points: the squares are one curvature term
+    fact = pd.DataFrame([(a, b, c) for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)]
+                        + [(0, 0, 0)] * 3, columns=["a", "b", "c"])
+    fact["y"] = 10 + 2 * fact["a"] - fact["b"] + np.arange(len(fact)) * 0.01
+    fact.to_csv(csv, index=False)
+    rc, _, err = _run([csv, "--factor", "a", "--factor", "b", "--factor", "c", "--response", "y",
+                       "--out", tmp_path / "f"], capsys)
+    assert rc == 2 and err.startswith(f"error: {csv}: y: the runs cannot separate")
+    assert "B2, C2 aliased with the terms before them" in err
