@@ -4,7 +4,7 @@ Analysis and Numerical Optimization, on a CSV from EDEM, a soil bin, a field tri
     /usr/bin/python3 scripts/analyse_doe.py RUNS.csv --factor NAME[:LOW:HIGH[:UNIT]] ...
         --response COLUMN[:GOAL[:IMPORTANCE[:LOW:HIGH[:TARGET]]]] ...
         [--model linear|2fi|quadratic] [--terms [COLUMN=]A,B,AB,A2] [--no-reduce]
-        [--alpha-out 0.1] [--block COLUMN] [--coded] [--out DIR]
+        [--alpha-out 0.1] [--block COLUMN] [--coded] [--transform COLUMN=ln] [--out DIR]
 
 Example, seed 001's Tables 6 and 8 with Table 10's goals (the runs in natural units):
 
@@ -48,6 +48,10 @@ def main(argv=None):
                     help="keep the starting model (no backward elimination)")
     ap.add_argument("--alpha-out", type=float, default=0.1,
                     help="backward elimination removes terms with p above this (default 0.1)")
+    ap.add_argument("--transform", action="append", default=[], metavar="COLUMN=KIND[:lambda=L][:k=K]",
+                    help="fit a response transformed: KIND sqrt|ln|log10|inverse|inverse_sqrt|"
+                         "power (lambda=L), of the response + k; optimised in its own units "
+                         "(the report's Box-Cox line says which transform the data suggest)")
     ap.add_argument("--block", default=None, help="a column naming each run's block")
     ap.add_argument("--coded", action="store_true",
                     help="the factor columns hold coded values (LOW:HIGH give natural units)")
@@ -81,7 +85,8 @@ def main(argv=None):
             terms = {n: terms.get(n, common) for n in names}
         summary, fits = doe_analysis.analyse(
             data, facs, resps, model=args.model, terms=terms or None, reduce=not args.no_reduce,
-            alpha_out=args.alpha_out, block=args.block, seed=args.seed)
+            alpha_out=args.alpha_out, block=args.block, seed=args.seed,
+            transforms=args.transform)
     except (ValueError, KeyError) as exc:
         msg = str(exc.args[0] if isinstance(exc, KeyError) else exc)
         if not msg.startswith(str(args.runs)) and not msg.startswith("--"):

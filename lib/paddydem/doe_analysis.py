@@ -39,7 +39,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from paddydem import csvinput, designs, paths, plots, rsm, rsmstudy
+from paddydem import csvinput, designs, paths, plots, rsm, rsmstudy, transforms as tfm
 
 __all__ = ["MODELS", "parse_factor", "parse_response", "parse_terms", "factor_symbols",
            "load_runs", "analyse", "write_outputs", "report_markdown"]
@@ -361,15 +361,47 @@ def _check_model(data, factors, responses, terms_by_response, block):
                              "before them; choose a smaller --model or --terms")
 
 
+def check_transforms(data, responses, transforms):
+    """{response: Transform} of the ``--transform`` specs (:func:`paddydem.transforms.parse`
+    results or their text), each naming a response once and every value of it inside the
+    transform's domain (the error names the line and the k that would do)."""
+    names = [r.name for r in responses]
+    out = {}
+    for t in transforms or []:
+        t = tfm.parse(t, names) if isinstance(t, str) else t
+        if t.column not in names:
+            raise ValueError(f"--transform {t.column}=...: {t.column!r} is not a --response")
+        if t.column in out:
+            raise ValueError(f"--transform: {t.column!r} has two transforms")
+        y = data[t.column]
+        bad = y.notna() & ~t.domain_ok(y.fillna(0.0))
+        if bad.any():
+            line = int(bad.index[np.flatnonzero(bad.to_numpy())[0]])
+            need = float(-y[y.notna()].min()) + (0.0 if t.kind == "sqrt" else 1e-9)
+            raise ValueError(f"line {line}: column '{t.column}' = {y[line]:g}: {t.label()} needs "
+                             f"{t.column} + k {t.domain_text()} (k {t.k:g}); give k > {need:.6g}")
+        out[t.column] = t
+    return out
+
+
 def analyse(data, factors, responses, model="quadratic", terms=None, reduce=True, alpha_out=0.1,
-            block=None, n_starts=64, seed=0):
+            block=None, n_starts=64, seed=0, transforms=None):
     """Fit, reduce and optimise (:func:`rsmstudy.analyse` on checked input).
 
     ``terms``: {response: [terms]} overriding ``model`` (one of :data:`MODELS`) for those
-    responses. Returns (summary, fits): ``fits`` the models kept (reduced unless ``reduce`` is
-    False), each with its starting model's fit as ``.starting`` (for the Pareto chart)."""
+    responses; ``transforms``: ``--transform`` specs (:func:`check_transforms`; each response
+    then fitted in its transformed units, optimised in its own). Every response gets a Box-Cox
+    plot of its kept model (``summary["responses"][r]["box_cox"]``, :func:`transforms.box_cox`)
+    where its values (+ k) are positive. Returns (summary, fits): ``fits`` the models kept
+    (reduced unless ``reduce`` is False), each with its starting model's fit as ``.starting``
+    (for the Pareto chart)."""
     if model not in MODELS:
         raise ValueError(f"--model {model!r}: must be one of {', '.join(MODELS)}")
+    by_transform = check_transforms(data, responses, transforms)
+    original = data
+    data = data.copy()
+    for name, t in by_transform.items():
+        data[name] = t.forward(data[name])
     symbols = designs.symbols_of(factors)
     by_response = {}
     for r in responses:
@@ -382,9 +414,19 @@ def analyse(data, factors, responses, model="quadratic", terms=None, reduce=True
         by_response[r.name] = given or MODELS[model](symbols)
     _check_model(data, factors, responses, by_response, block)
     key = BLOCK if block else None
-    summary, fits = rsmstudy.analyse(data, factors, responses, alpha_out=alpha_out,
+    # rsmstudy transforms the original values itself (observed ranges, goals in y's units)
+    summary, fits = rsmstudy.analyse(original, factors, responses, alpha_out=alpha_out,
                                      n_starts=n_starts, seed=seed, terms=by_response,
-                                     block=key, reduce=reduce)
+                                     block=key, reduce=reduce, transforms=by_transform)
+    for r in responses:
+        d = original[symbols + [r.name] + ([BLOCK] if block else [])].dropna()
+        t = by_transform.get(r.name)
+        X = rsm._model_matrix(d, fits[r.name].terms, symbols, key,
+                              rsm._block_levels(d[BLOCK]) if block else ())
+        bc = tfm.box_cox(X.to_numpy(), d[r.name].to_numpy(), k=t.k if t else 0.0)
+        if bc is not None:
+            bc["current"] = (t.kind if t.kind != "power" else f"power:lambda={t.lam:g}") if t else "none"
+        summary["responses"][r.name]["box_cox"] = bc
     for r in responses:
         # Design-Expert's first screen: which polynomial order the data support
         try:
@@ -445,8 +487,16 @@ def report_markdown(summary, fits, factors):
         fit = fits[name]
         L += ["", f"## {name}", "",
               f"{r['n_runs']} runs; observed {r['observed']['min']:.6g} to "
-              f"{r['observed']['max']:.6g} (mean {r['observed']['mean']:.6g}).", "",
-              rsm.anova_table_markdown(fit).rstrip(), ""]
+              f"{r['observed']['max']:.6g} (mean {r['observed']['mean']:.6g})."
+              + (f" Fitted as **{r['transform']['label']}**: the ANOVA, equations and residuals "
+                 "are in its units; the optimum's predictions and intervals in "
+                 f"{name}'s own (back-transformed: the median)." if r.get("transform") else ""),
+              "", rsm.anova_table_markdown(fit).rstrip(), ""]
+        bc = r.get("box_cox")
+        if bc:
+            L += [f"Box-Cox (the kept model): best lambda {bc['best']:.3g}, 95 % interval "
+                  f"{bc['ci_low']:.3g} to {bc['ci_high']:.3g}; current {bc['current']}, "
+                  f"recommended {bc['recommended']} (`boxcox_<response>.png`).", ""]
         if getattr(fit, "fit_summary", None) is not None:
             L += ["Fit summary (which order the data support; the full tables in "
                   "`fit_summary_<response>.md`):", "",
@@ -511,6 +561,9 @@ def write_outputs(dest, summary, fits, factors):
     ``residuals_<response>.csv``        actual, predicted, residual, leverage, studentized
                                         residuals, Cook's distance, run order (per run)
     ``pareto_<response>.png``           |t| of the starting model's terms
+    ``boxcox_<response>.png``           Box-Cox plot: ln(residual SS) against lambda, its 95 %
+                                        interval, the current and recommended lambdas (where
+                                        the response (+ k) is positive)
     ``surfaces.png``                    contours of the kept models over each factor pair
                                         (2-4 factors; the others at their centre)
     ``optimum.csv``                     the best desirability solutions (with goals), distinct
@@ -546,6 +599,9 @@ def write_outputs(dest, summary, fits, factors):
                                     co["p"].tolist(), 0.05, int(full.stats["df_residual"]),
                                     tmp / f"pareto_{s}.png", title=f"{name}: Pareto chart of "
                                     "the standardised effects (red: p < 0.05)")
+            bc = summary["responses"][name].get("box_cox")
+            if bc:
+                plots.box_cox_figure(bc, tmp / f"boxcox_{s}.png", title=f"{name}: Box-Cox plot")
         if 2 <= len(factors) <= 4:
             plots.surfaces_figure(fits, factors, tmp / "surfaces.png",
                                   title="Response surfaces (other factors at their centre)")

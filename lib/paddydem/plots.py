@@ -70,6 +70,32 @@ def surfaces_figure(fits, factors, path, title="", n=41):
     return save(fig, path)
 
 
+def box_cox_figure(bc, path, title="Box-Cox plot"):
+    """Design-Expert's Box-Cox plot from :func:`paddydem.transforms.box_cox`'s result ``bc``:
+    ln(residual SS) against lambda, the 95 % interval's bounds (dashed), the best lambda (red)
+    and the current one (green). Returns the path."""
+    import numpy as np
+    from paddydem import transforms
+    fig, axes = figure(width=4.5, height=3.2)
+    ax = axes[0, 0]
+    ax.plot(bc["lambda"], bc["ln_ss"], color=COLOURS["sim"])
+    for x in (bc["ci_low"], bc["ci_high"]):
+        ax.axvline(x, color=COLOURS["grey"], ls="--", lw=1)
+    ax.axvline(bc["best"], color="#c0392b", lw=1, label=f"best {bc['best']:.2f}")
+    current = {v: k for k, v in transforms.STANDARD.items()}.get(bc.get("current", "none"))
+    if current is None and str(bc.get("current", "")).startswith("power:lambda="):
+        current = float(bc["current"].split("=")[1])
+    if current is not None:
+        ax.axvline(current, color=COLOURS["fit"], lw=1, label=f"current {current:g}")
+    lo, hi = np.min(bc["ln_ss"]), np.percentile(bc["ln_ss"], 90)
+    ax.set_ylim(lo - 0.1 * (hi - lo + 1e-9), hi)
+    ax.set_xlabel("lambda")
+    ax.set_ylabel("ln(residual SS)")
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    return save(fig, path)
+
+
 def pareto_figure(labels, t_values, p_values, alpha, df_residual, path, xlabel="|t| of the term",
                   title="Pareto chart of the standardised effects (red: significant)"):
     """Horizontal bars of |t| per term, largest on top, red where p < ``alpha``, with the

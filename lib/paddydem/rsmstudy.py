@@ -153,7 +153,8 @@ def _fit_summary(fit, factors):
 
 
 def analyse(data, factors, responses, alpha_out=0.1, hierarchical=True, n_starts=64, seed=0,
-            reference=None, power_goal=0.8, terms=None, block=None, reduce=True):
+            reference=None, power_goal=0.8, terms=None, block=None, reduce=True,
+            transforms=None):
     """Fits, ANOVA, main effects and desirability optimum of a study; returns (summary, fits).
 
     ``data``: frame with coded columns (factor symbols) and one column per response short name.
@@ -167,13 +168,23 @@ def analyse(data, factors, responses, alpha_out=0.1, hierarchical=True, n_starts
     (``RSMFit.term_power`` of the full quadratic at its residual sd: the chance this design
     finds an effect of the published size, and the repeats of the whole design that reach
     ``power_goal``).
+    ``transforms``: {response: :class:`paddydem.transforms.Transform`}: that response is
+    fitted as y' = f(y + k) (the equations, ANOVA and residuals in y' units), while its
+    observed range, the goals, the optimum's predictions and intervals are in y's own units
+    (the inverse of the fit's prediction: for a nonlinear f the median of y there, not its mean).
+    The values must lie in the transform's domain (checked by the caller).
     """
     symbols = designs.symbols_of(factors)
     summary, fits = {"n_runs": int(len(data)), "responses": {}}, {}
+    transforms = transforms or {}
     for r in responses:
         start = terms.get(r.name) if isinstance(terms, dict) else terms
         start = list(start) if start is not None else rsm.quadratic_terms(symbols)
         d = data[symbols + [r.name] + ([block] if block else [])].dropna()
+        observed = d[r.name].copy()
+        tr = transforms.get(r.name)
+        if tr is not None and tr.kind != "none":
+            d = d.assign(**{r.name: tr.forward(d[r.name])})
         full = rsm.fit(d, r.name, terms=start, symbols=symbols, block=block)
         reduced = (rsm.backward_eliminate(d, r.name, terms=start, alpha_out=alpha_out,
                                           hierarchical=hierarchical, symbols=symbols, block=block)
@@ -199,8 +210,17 @@ def analyse(data, factors, responses, alpha_out=0.1, hierarchical=True, n_starts
         summary["responses"][r.name] = {"column": r.column, "unit": r.unit, "n_runs": int(len(d)),
                                         "full": _fit_summary(full, factors),
                                         "reduced": _fit_summary(reduced, factors), "main_effects": effects,
-                                        "observed": {"min": float(d[r.name].min()), "max": float(d[r.name].max()),
-                                                     "mean": float(d[r.name].mean())}}
+                                        "observed": {"min": float(observed.min()), "max": float(observed.max()),
+                                                     "mean": float(observed.mean())}}
+        if tr is not None and tr.kind != "none":
+            label = tr.label(r.name)
+            summary["responses"][r.name]["transform"] = {"kind": tr.kind, "lambda": tr.lam,
+                                                         "k": tr.k, "label": label}
+            for part in ("full", "reduced"):
+                for eq in ("equation_coded", "equation_natural"):
+                    text = summary["responses"][r.name][part][eq]
+                    if text.startswith(f"{r.name} ="):
+                        summary["responses"][r.name][part][eq] = label + text[len(r.name):]
     goals = []
     for r in responses:
         if r.goal == "none":
@@ -209,8 +229,13 @@ def analyse(data, factors, responses, alpha_out=0.1, hierarchical=True, n_starts
         goals.append(desirability.Goal(r.name, r.goal, obs["min"] if r.low is None else r.low,
                                        obs["max"] if r.high is None else r.high, target=r.target,
                                        importance=r.importance))
+    def back(name, f):
+        tr = transforms.get(name)
+        if tr is None or tr.kind == "none":
+            return f.predict
+        return lambda X: tr.inverse(f.predict(X))
     if goals:
-        predictors = {name: f.predict for name, f in fits.items()}
+        predictors = {name: back(name, f) for name, f in fits.items()}
         best = desirability.optimize(predictors, goals, [(-1.0, 1.0)] * len(symbols), n_starts=n_starts,
                                      seed=seed, factors=factors)
         summary["optimum"] = {"coded": {k: float(v) for k, v in best.coded.items()},
@@ -223,15 +248,28 @@ def analyse(data, factors, responses, alpha_out=0.1, hierarchical=True, n_starts
         # Design-Expert's point prediction at the selected solution: the 95 % CI of the mean
         # and the PI of one new run per response (what a confirmation run is judged against)
         x0 = [best.coded[sym] for sym in symbols]
-        summary["optimum"]["intervals"] = {
-            name: {k: float(v) for k, v in f.confirmation(x0, n=1).items()
-                   if k in ("predicted", "se_mean", "se_pred", "ci_low", "ci_high", "pi_low",
-                            "pi_high", "df", "level")}
-            for name, f in fits.items()}
+        summary["optimum"]["intervals"] = {name: _interval(f, x0, transforms.get(name))
+                                           for name, f in fits.items()}
         notes = optimum_notes(fits, goals, float(best.D))
         if notes:
             summary["optimum"]["notes"] = notes
     return summary, fits
+
+
+def _interval(fit, x0, tr=None):
+    """The point prediction at coded ``x0`` (``RSMFit.confirmation``, one new run): predicted,
+    its 95 % CI and PI [response unit], read back through a transform ``tr`` (endpoints in
+    order; ``se_*`` stay in the fitted units)."""
+    c = {k: float(v) for k, v in fit.confirmation(x0, n=1).items()
+         if k in ("predicted", "se_mean", "se_pred", "ci_low", "ci_high", "pi_low", "pi_high",
+                  "df", "level")}
+    if tr is not None and tr.kind != "none":
+        for lo, hi in (("ci_low", "ci_high"), ("pi_low", "pi_high")):
+            a, b = float(tr.inverse(c[lo])), float(tr.inverse(c[hi]))
+            c[lo], c[hi] = (a, b) if tr.increasing else (b, a)
+        c["predicted"] = float(tr.inverse(c["predicted"]))
+        c["scale"] = tr.label()
+    return c
 
 
 def optimum_notes(fits, goals, D):
