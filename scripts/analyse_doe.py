@@ -34,7 +34,8 @@ def main(argv=None):
     ap.add_argument("runs", help="CSV: one row per run, factor and response columns")
     ap.add_argument("--factor", action="append", default=[], metavar="NAME[:LOW:HIGH[:UNIT]]",
                     help="a factor column in natural units, coded -1 at LOW and +1 at HIGH "
-                         "(default: the column's min and max); repeat, in symbol order A, B, ...")
+                         "(default: the column's min and max); NAME:cat[:LEVEL1:LEVEL2] a "
+                         "two-level categorical one (labels); repeat, in symbol order A, B, ...")
     ap.add_argument("--response", action="append", default=[],
                     metavar="COLUMN[:GOAL[:IMPORTANCE[:LOW:HIGH[:TARGET]]]]",
                     help="a response column; GOAL minimize|maximize|target|in_range|none "
@@ -86,7 +87,7 @@ def main(argv=None):
         summary, fits = doe_analysis.analyse(
             data, facs, resps, model=args.model, terms=terms or None, reduce=not args.no_reduce,
             alpha_out=args.alpha_out, block=args.block, seed=args.seed,
-            transforms=args.transform)
+            transforms=args.transform, categorical=info["categorical"])
     except (ValueError, KeyError) as exc:
         msg = str(exc.args[0] if isinstance(exc, KeyError) else exc)
         if not msg.startswith(str(args.runs)) and not msg.startswith("--"):
@@ -108,7 +109,8 @@ def main(argv=None):
         print(f"warning: {note}", file=sys.stderr)
     if "optimum" in summary:
         o = summary["optimum"]
-        print("optimum: " + ", ".join(f"{k} {v:.6g}" for k, v in o["natural"].items()) + "; "
+        print("optimum: " + ", ".join(f"{k} {v if isinstance(v, str) else format(v, '.6g')}"
+                                      for k, v in o["natural"].items()) + "; "
               + ", ".join(f"{k} {v:.6g}" for k, v in o["predictions"].items())
               + f"; D {o['D']:.4f}")
         for note in o.get("notes", []):

@@ -352,14 +352,18 @@ def _bounds(factor_bounds_coded, factors):
             raise ValueError("give factor_bounds_coded or factors (the number of factors is unknown)")
         factor_bounds_coded = [(-1.0, 1.0)] * len(factors)
     bounds = np.array([(float(lo), float(hi)) for lo, hi in factor_bounds_coded])
-    if bounds.ndim != 2 or not (bounds[:, 0] < bounds[:, 1]).all():
-        raise ValueError(f"factor_bounds_coded must be (lo, hi) pairs with lo < hi, got {factor_bounds_coded!r}")
+    # lo == hi holds a factor there (a categorical factor at one of its levels)
+    if bounds.ndim != 2 or not (bounds[:, 0] <= bounds[:, 1]).all() or \
+            not (bounds[:, 0] < bounds[:, 1]).any():
+        raise ValueError(f"factor_bounds_coded must be (lo, hi) pairs with lo <= hi, one at least "
+                         f"with lo < hi, got {factor_bounds_coded!r}")
     return bounds
 
 
 def _grid(bounds, k):
+    """A dense grid over the ``k`` free factors (lo < hi) of ``bounds``; held ones at lo."""
     points = {1: 201, 2: 61, 3: 31}[k]
-    axes = [np.linspace(lo, hi, points) for lo, hi in bounds]
+    axes = [np.linspace(lo, hi, points) if hi > lo else np.array([lo]) for lo, hi in bounds]
     return np.stack([a.ravel() for a in np.meshgrid(*axes, indexing="ij")], axis=1)
 
 
@@ -392,11 +396,12 @@ def optimize(predictors, goals, factor_bounds_coded=None, n_starts=64, seed=0, f
     [-] and returning n predictions}. ``goals``: :class:`Goal` objects for responses and,
     optionally, for factors (named by symbol or by name; factor goals are in natural units when
     ``factors`` are given, else in coded units; symbols default to 'A', 'B', ...).
-    ``factor_bounds_coded``: k (lo, hi) pairs [-] (default (-1, 1) for each of ``factors``).
+    ``factor_bounds_coded``: k (lo, hi) pairs [-] (default (-1, 1) for each of ``factors``;
+    lo == hi holds that factor there).
 
     Search: ``n_starts`` Latin-hypercube starts (scipy.stats.qmc, ``seed``) plus the box centre,
     each polished by L-BFGS-B on -log D (floored at :data:`LOG_FLOOR`) plus a penalty on the
-    distance outside every goal's limits; for k <= 3 a dense grid (201, 61^2 or 31^3 points) is
+    distance outside every goal's limits; for up to 3 free factors a dense grid (201, 61^2 or 31^3 points) is
     scored too and its best points are polished as extra starts, so the answer does not hinge on
     the random starts. Every polished candidate is scored with the exact D (the grid's points
     only start the polish: L-BFGS-B ends no worse than it starts); the best is returned, with
@@ -409,11 +414,12 @@ def optimize(predictors, goals, factor_bounds_coded=None, n_starts=64, seed=0, f
     starts = [lo + (hi - lo) * qmc.LatinHypercube(d=k, seed=seed).random(n_starts)] if n_starts else []
     starts.append(((lo + hi) / 2)[None, :])
     candidates, grid_scores = [], None
-    if k <= 3:
-        grid = _grid(bounds, k)
+    free = hi > lo
+    if int(free.sum()) <= 3:
+        grid = _grid(bounds, int(free.sum()))
         grid_scores = problem.score(grid)[3]
         grid_scores = np.where(np.isnan(grid_scores), -1.0, grid_scores)
-        best_grid = _distinct(grid, grid_scores, 0.1 * float(np.min(hi - lo)), limit=8)
+        best_grid = _distinct(grid, grid_scores, 0.1 * float(np.min((hi - lo)[free])), limit=8)
         starts.append(grid[best_grid])
     starts = np.vstack(starts)
     for x0 in starts:

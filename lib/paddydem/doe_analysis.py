@@ -85,21 +85,35 @@ def _split(spec, columns=None):
 
 def parse_factor(spec, columns=None):
     """``'NAME[:LOW:HIGH[:UNIT]]'`` -> {name, low, high, unit} (low/high None: from the data);
+    ``'NAME:cat[:LEVEL1:LEVEL2]'`` a two-level categorical factor (labels; LEVEL1 coded -1,
+    default the labels in sorted order) -> {name, categorical: True, levels, ...};
     ``columns``: the table's, to find a NAME with colons in it (:func:`_split`).
 
     >>> parse_factor("Ln_mm:0:-80:mm")
     {'name': 'Ln_mm', 'low': 0.0, 'high': -80.0, 'unit': 'mm'}
     >>> parse_factor("w_rpm")
     {'name': 'w_rpm', 'low': None, 'high': None, 'unit': ''}
+    >>> parse_factor("tiller:cat:CK:DT")["levels"]
+    ['CK', 'DT']
     >>> parse_factor("v:0.6")
     Traceback (most recent call last):
     ...
-    ValueError: --factor 'v:0.6': expected NAME, NAME:LOW:HIGH or NAME:LOW:HIGH:UNIT
+    ValueError: --factor 'v:0.6': expected NAME, NAME:LOW:HIGH, NAME:LOW:HIGH:UNIT or NAME:cat[:LEVEL1:LEVEL2]
     """
     name, fields = _split(spec, columns)
     parts = [name] + fields
+    usage = (f"--factor {spec!r}: expected NAME, NAME:LOW:HIGH, NAME:LOW:HIGH:UNIT or "
+             "NAME:cat[:LEVEL1:LEVEL2]")
+    if len(parts) >= 2 and parts[1].strip().lower() in ("cat", "categorical"):
+        if len(parts) not in (2, 4) or not name:
+            raise ValueError(usage)
+        levels = [x.strip() for x in parts[2:]] or None
+        if levels and (levels[0] == levels[1] or not all(levels)):
+            raise ValueError(f"--factor {spec!r}: two different LEVEL names")
+        return {"name": name, "low": None, "high": None, "unit": "", "categorical": True,
+                "levels": levels}
     if len(parts) not in (1, 3, 4) or not name:
-        raise ValueError(f"--factor {spec!r}: expected NAME, NAME:LOW:HIGH or NAME:LOW:HIGH:UNIT")
+        raise ValueError(usage)
     out = {"name": name, "low": None, "high": None, "unit": ""}
     if len(parts) >= 3:
         out["low"] = _number(parts[1], f"--factor {spec!r}: LOW")
@@ -242,8 +256,24 @@ def load_runs(path, factor_specs, response_specs, coded=False, block=None):
                          f"factor, a response or another factor's symbol ({', '.join(symbols)} "
                          "in the order given) once blanks are '_': rename the column(s)")
     data = pd.DataFrame(index=df.index)
-    factors, outside, from_data = [], {}, []
+    factors, outside, from_data, categorical = [], {}, [], {}
     for spec, sym, fname in zip(factor_specs, symbols, fnames):
+        if spec.get("categorical"):
+            # two levels coded -1 / +1: every model then reads it as a numeric factor without
+            # powers (the square of +-1 is the intercept)
+            lab = csvinput.labels(df, spec["name"], path)
+            found = sorted(pd.unique(lab))
+            levels = spec["levels"] or found
+            if len(found) != 2 or set(found) != set(levels):
+                raise ValueError(f"{path}: column '{spec['name']}' holds {len(found)} level(s) "
+                                 f"({', '.join(map(str, found[:6]))}); a categorical factor "
+                                 f"here has the 2 levels {'given' if spec['levels'] else 'of the column'}"
+                                 f"{' (' + ', '.join(levels) + ')' if spec['levels'] else ''} "
+                                 "(for a nuisance factor of more levels use --block)")
+            data[sym] = np.where(lab == levels[0], -1.0, 1.0)
+            factors.append(designs.Factor(fname, -1.0, 1.0, "", sym, description=spec["name"]))
+            categorical[sym] = list(levels)
+            continue
         x = csvinput.numbers(df, spec["name"], path)
         low, high = spec["low"], spec["high"]
         if low is None:
@@ -316,7 +346,7 @@ def load_runs(path, factor_specs, response_specs, coded=False, block=None):
                          f"those runs are left out of its fit ({len(data) - len(empty)} runs)")
     info = {"path": str(path), "sha256": hashlib.sha256(raw).hexdigest(), "rows": int(len(df)),
             "outside_low_high": outside, "coded_by_data_range": from_data,
-            "block_column": block, "notes": notes}
+            "block_column": block, "notes": notes, "categorical": categorical}
     return data, factors, responses, info
 
 
@@ -385,7 +415,7 @@ def check_transforms(data, responses, transforms):
 
 
 def analyse(data, factors, responses, model="quadratic", terms=None, reduce=True, alpha_out=0.1,
-            block=None, n_starts=64, seed=0, transforms=None):
+            block=None, n_starts=64, seed=0, transforms=None, categorical=None):
     """Fit, reduce and optimise (:func:`rsmstudy.analyse` on checked input).
 
     ``terms``: {response: [terms]} overriding ``model`` (one of :data:`MODELS`) for those
@@ -394,7 +424,10 @@ def analyse(data, factors, responses, model="quadratic", terms=None, reduce=True
     plot of its kept model (``summary["responses"][r]["box_cox"]``, :func:`transforms.box_cox`)
     where its values (+ k) are positive. Returns (summary, fits): ``fits`` the models kept
     (reduced unless ``reduce`` is False), each with its starting model's fit as ``.starting``
-    (for the Pareto chart)."""
+    (for the Pareto chart). ``categorical``: {symbol: [level coded -1, level coded +1]} of
+    the two-level categorical factors (``load_runs``' info): no powers of them in a model, the
+    optimum searched at their levels, which its natural values name."""
+    categorical = categorical or {}
     if model not in MODELS:
         raise ValueError(f"--model {model!r}: must be one of {', '.join(MODELS)}")
     by_transform = check_transforms(data, responses, transforms)
@@ -411,13 +444,30 @@ def analyse(data, factors, responses, model="quadratic", terms=None, reduce=True
                 given = [rsm.canonical_term(t) for t in given]
             except (ValueError, KeyError) as exc:
                 raise ValueError(f"--terms for {r.name}: {exc}") from None
-        by_response[r.name] = given or MODELS[model](symbols)
+        if given:
+            bad = [t for t in given if t not in rsm.without_categorical_powers([t], categorical)]
+            if bad:
+                raise ValueError(f"--terms for {r.name}: {', '.join(bad)} raise a categorical "
+                                 "factor to a power (its square is the intercept)")
+        by_response[r.name] = given or rsm.without_categorical_powers(MODELS[model](symbols),
+                                                                      categorical)
     _check_model(data, factors, responses, by_response, block)
     key = BLOCK if block else None
     # rsmstudy transforms the original values itself (observed ranges, goals in y's units)
     summary, fits = rsmstudy.analyse(original, factors, responses, alpha_out=alpha_out,
                                      n_starts=n_starts, seed=seed, terms=by_response,
-                                     block=key, reduce=reduce, transforms=by_transform)
+                                     block=key, reduce=reduce, transforms=by_transform,
+                                     categorical=tuple(categorical))
+    names = {f.symbol: f.name for f in factors}
+    if categorical:
+        summary["categorical"] = {names[s]: v for s, v in categorical.items()}
+    if "optimum" in summary:
+        # a categorical factor's natural value is its level's label
+        opt = summary["optimum"]
+        for sym, levels in categorical.items():
+            opt["natural"][names[sym]] = levels[0] if opt["coded"][sym] < 0 else levels[1]
+            for row in opt["solutions"]:
+                row[names[sym]] = levels[0] if row[sym] < 0 else levels[1]
     for r in responses:
         d = original[symbols + [r.name] + ([BLOCK] if block else [])].dropna()
         t = by_transform.get(r.name)
@@ -430,7 +480,7 @@ def analyse(data, factors, responses, model="quadratic", terms=None, reduce=True
     for r in responses:
         # Design-Expert's first screen: which polynomial order the data support
         try:
-            fs = rsm.fit_summary(data, r.name, symbols, block=key)
+            fs = rsm.fit_summary(data, r.name, symbols, block=key, categorical=tuple(categorical))
         except (ValueError, np.linalg.LinAlgError) as exc:
             fs = None
             summary["responses"][r.name]["fit_summary"] = {"error": str(exc)}
@@ -471,8 +521,14 @@ def report_markdown(summary, fits, factors):
          f"{', reduced by backward elimination at alpha out ' + str(summary['model']['alpha_out']) if summary['model']['reduce'] else ''}"
          f"{', blocks ' + summary['model']['block'] if summary['model']['block'] else ''}.", "",
          "| symbol | factor | coded -1 | coded +1 | unit |", "|---|---|---:|---:|---|"]
+    levels = summary.get("categorical", {})
     for f in factors:
-        L.append(f"| {f.symbol} | {f.name} | {f.low:g} | {f.high:g} | {f.unit} |")
+        lo, hi = levels.get(f.name, (f"{f.low:g}", f"{f.high:g}"))
+        L.append(f"| {f.symbol} | {f.name} | {lo} | {hi} | "
+                 f"{'categorical' if f.name in levels else f.unit} |")
+    if levels:
+        L += ["", "Categorical factors enter both equations coded (-1 = the first level, +1 = "
+              "the second); the optimum is searched at each level, not between them."]
     if summary["input"].get("coded_by_data_range"):
         L += ["", "Coded by the column's own range (no LOW:HIGH given): "
               + ", ".join(summary["input"]["coded_by_data_range"])
@@ -525,7 +581,8 @@ def report_markdown(summary, fits, factors):
         L += ["", "Best solutions (the first is selected):", "",
               "| # | " + " | ".join(cols) + " |", "|---" * (len(cols) + 1) + "|"]
         for row in opt["solutions"]:
-            L.append(f"| {row['number']} | " + " | ".join(f"{row[c]:.6g}" for c in cols) + " |")
+            L.append(f"| {row['number']} | " + " | ".join(
+                row[c] if isinstance(row[c], str) else f"{row[c]:.6g}" for c in cols) + " |")
         if opt.get("intervals"):
             L += ["", "Point prediction at the selected solution (a confirmation run is judged "
                   "by the PI; the mean of n runs by a narrower one, `RSMFit.confirmation`):", "",
@@ -538,6 +595,19 @@ def report_markdown(summary, fits, factors):
         if opt.get("notes"):
             L += [""] + [f"**Note:** {n}." for n in opt["notes"]]
     return "\n".join(L) + "\n"
+
+
+class _Drawn:
+    """A fit's predictions in its response's own units (``transform``: the summary's record of
+    a transform, or None)."""
+    def __init__(self, fit, transform):
+        self.fit = fit
+        self.tr = None if not transform else tfm.Transform(
+            "", transform["kind"], transform["lambda"], transform["k"])
+
+    def predict(self, X):
+        y = self.fit.predict(X)
+        return y if self.tr is None else self.tr.inverse(y)
 
 
 def write_outputs(dest, summary, fits, factors):
@@ -602,9 +672,19 @@ def write_outputs(dest, summary, fits, factors):
             bc = summary["responses"][name].get("box_cox")
             if bc:
                 plots.box_cox_figure(bc, tmp / f"boxcox_{s}.png", title=f"{name}: Box-Cox plot")
-        if 2 <= len(factors) <= 4:
-            plots.surfaces_figure(fits, factors, tmp / "surfaces.png",
-                                  title="Response surfaces (other factors at their centre)")
+        # categorical factors held at the optimum's level (else their first); transformed
+        # responses drawn in their own units
+        levels = summary.get("categorical", {})
+        at = summary.get("optimum", {}).get("coded", {})
+        fixed = {i: (1.0 if at.get(f.symbol, -1.0) > 0 else -1.0)
+                 for i, f in enumerate(factors) if f.name in levels}
+        shown = {name: _Drawn(fit, summary["responses"][name].get("transform")) for name, fit in fits.items()}
+        if 2 <= len(factors) - len(fixed) <= 4:
+            held = ", ".join(f"{factors[i].name} = {levels[factors[i].name][0 if v < 0 else 1]}"
+                             for i, v in fixed.items())
+            plots.surfaces_figure(shown, factors, tmp / "surfaces.png", fixed=fixed,
+                                  title="Response surfaces (other factors at their centre"
+                                  + (f"; {held}" if held else "") + ")")
         if "optimum" in summary:
             pd.DataFrame(summary["optimum"]["solutions"]).to_csv(tmp / "optimum.csv", index=False)
         (tmp / "report.md").write_text(report_markdown(summary, fits, factors))

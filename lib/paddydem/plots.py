@@ -36,22 +36,27 @@ def save(fig, path):
     return path
 
 
-def surfaces_figure(fits, factors, path, title="", n=41):
+def surfaces_figure(fits, factors, path, title="", n=41, fixed=None):
     """Contour maps of fitted response surfaces: one row per response, one panel per factor pair
     (the other factors at their centre), axes in natural units.
 
     ``fits``: {response name: object with ``predict(coded (n, k) array)``}; ``factors``: sequence of
-    objects with ``name``, ``unit``, ``low``, ``high`` (coded -1 / +1), in coded column order.
+    objects with ``name``, ``unit``, ``low``, ``high`` (coded -1 / +1), in coded column order;
+    ``fixed``: {factor index: coded value} of factors held there and drawn in no pair (a
+    categorical factor at one of its levels).
     """
     import itertools
     import numpy as np
-    pairs = list(itertools.combinations(range(len(factors)), 2))
+    fixed = fixed or {}
+    pairs = list(itertools.combinations([i for i in range(len(factors)) if i not in fixed], 2))
     fig, axes = figure(len(pairs), len(fits), width=4.0, height=3.0, constrained_layout=True)
     g = np.linspace(-1, 1, n)
     for i, (name, fit) in enumerate(fits.items()):
         for j, (p, q) in enumerate(pairs):
             P, Q = np.meshgrid(g, g)
             X = np.zeros((P.size, len(factors)))
+            for i_, v_ in fixed.items():
+                X[:, i_] = v_
             X[:, p], X[:, q] = P.ravel(), Q.ravel()
             Z = np.asarray(fit.predict(X)).reshape(P.shape)
             fp, fq = factors[p], factors[q]

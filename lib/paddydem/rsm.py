@@ -1002,7 +1002,18 @@ FIT_SUMMARY_ORDERS = (("Linear", linear_terms),
                       ("Quadratic", quadratic_terms), ("Cubic", cubic_terms))
 
 
-def fit_summary(data, response, symbols=None, block=None, alpha=0.05):
+def without_categorical_powers(terms, categorical=()):
+    """``terms`` without those that raise a two-level categorical factor (coded -1 / +1) to a
+    power: its square is the intercept again.
+
+    >>> without_categorical_powers(quadratic_terms("ABD"), "D")
+    ['A', 'B', 'D', 'AB', 'AD', 'BD', 'A2', 'B2']
+    """
+    cat = set(categorical)
+    return [t for t in terms if not any(e > 1 and s in cat for s, e in term_exponents(t).items())]
+
+
+def fit_summary(data, response, symbols=None, block=None, alpha=0.05, categorical=()):
     """Design-Expert's Fit Summary: which polynomial order the data support, before a model is
     chosen [SE, MMA16 Sec. 3.5].
 
@@ -1032,7 +1043,8 @@ def fit_summary(data, response, symbols=None, block=None, alpha=0.05):
                     of fit and the R2s, which are given beside it).
 
     ``data``: coded factor columns named by ``symbols`` and the ``response`` (rows without it
-    are dropped); ``block``: a column naming each run's block, taken out first.
+    are dropped); ``block``: a column naming each run's block, taken out first;
+    ``categorical``: symbols of two-level categorical factors (no powers of them in any order).
 
     A 3^2 factorial of y = 1 + A + 0.5 B + 2 A^2 (+ noise): the quadratic is suggested, the
     cubic is aliased (9 points cannot give A^2 B, A B^2, A^3, B^3 apart from A, B).
@@ -1087,7 +1099,7 @@ def fit_summary(data, response, symbols=None, block=None, alpha=0.05):
     lof, summ, stats_rows, suggested = {}, {}, {}, None
     last_res = None
     for name, terms_of in FIT_SUMMARY_ORDERS:
-        terms = terms_of(symbols)
+        terms = without_categorical_powers(terms_of(symbols), categorical)
         ss_res, rank, ncol = residual(terms)
         aliased = rank < ncol
         gain = rank - prev_rank

@@ -17,6 +17,7 @@ Summary dict (``analyse``) per response: ``full`` and ``reduced`` (coefficients,
 ``stats``: R2, adj_R2, pred_R2, adeq_precision, CV_pct, ...), ``main_effects`` ({symbol: {coef, p,
 sign}}), ``equation_coded``, ``equation_natural``; and ``optimum`` (coded, natural, predictions, d, D).
 """
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -154,7 +155,7 @@ def _fit_summary(fit, factors):
 
 def analyse(data, factors, responses, alpha_out=0.1, hierarchical=True, n_starts=64, seed=0,
             reference=None, power_goal=0.8, terms=None, block=None, reduce=True,
-            transforms=None):
+            transforms=None, categorical=()):
     """Fits, ANOVA, main effects and desirability optimum of a study; returns (summary, fits).
 
     ``data``: frame with coded columns (factor symbols) and one column per response short name.
@@ -173,13 +174,17 @@ def analyse(data, factors, responses, alpha_out=0.1, hierarchical=True, n_starts
     observed range, the goals, the optimum's predictions and intervals are in y's own units
     (the inverse of the fit's prediction: for a nonlinear f the median of y there, not its mean).
     The values must lie in the transform's domain (checked by the caller).
+    ``categorical``: symbols of two-level categorical factors (coded -1 / +1): no powers of
+    them in the default model, and the optimum is searched at each of their level combinations
+    (the solutions of all, best first), not between the levels.
     """
     symbols = designs.symbols_of(factors)
     summary, fits = {"n_runs": int(len(data)), "responses": {}}, {}
     transforms = transforms or {}
     for r in responses:
         start = terms.get(r.name) if isinstance(terms, dict) else terms
-        start = list(start) if start is not None else rsm.quadratic_terms(symbols)
+        start = list(start) if start is not None else \
+            rsm.without_categorical_powers(rsm.quadratic_terms(symbols), categorical)
         d = data[symbols + [r.name] + ([block] if block else [])].dropna()
         observed = d[r.name].copy()
         tr = transforms.get(r.name)
@@ -236,15 +241,24 @@ def analyse(data, factors, responses, alpha_out=0.1, hierarchical=True, n_starts
         return lambda X: tr.inverse(f.predict(X))
     if goals:
         predictors = {name: back(name, f) for name, f in fits.items()}
-        best = desirability.optimize(predictors, goals, [(-1.0, 1.0)] * len(symbols), n_starts=n_starts,
-                                     seed=seed, factors=factors)
+        cat = [i for i, sym in enumerate(symbols) if sym in set(categorical)]
+        found = []
+        for levels in itertools.product((-1.0, 1.0), repeat=len(cat)):
+            bounds = [(-1.0, 1.0)] * len(symbols)
+            for i, lev in zip(cat, levels):
+                bounds[i] = (lev, lev)
+            found.append(desirability.optimize(predictors, goals, bounds, n_starts=n_starts,
+                                               seed=seed, factors=factors))
+        best = max(found, key=lambda b: b.D if np.isfinite(b.D) else -1.0)
+        every = sorted((x for b in found for x in (b.solutions or [b])),
+                       key=lambda x: -(x.D if np.isfinite(x.D) else -1.0))
         summary["optimum"] = {"coded": {k: float(v) for k, v in best.coded.items()},
                               "natural": {k: float(v) for k, v in (best.natural or {}).items()},
                               "predictions": {k: float(v) for k, v in best.predictions.items()},
                               "d": {k: float(v) for k, v in best.d.items()}, "D": float(best.D),
                               "goals": [g.__dict__ for g in goals],
                               # the distinct local optima, best first (Design-Expert's list)
-                              "solutions": desirability.table(best, n=10).to_dict(orient="records")}
+                              "solutions": desirability.table(every, n=10).to_dict(orient="records")}
         # Design-Expert's point prediction at the selected solution: the 95 % CI of the mean
         # and the PI of one new run per response (what a confirmation run is judged against)
         x0 = [best.coded[sym] for sym in symbols]

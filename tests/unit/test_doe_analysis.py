@@ -510,3 +510,53 @@ def test_input_the_fit_would_misread_is_said(tmp_path, capsys):
                        "--out", tmp_path / "f"], capsys)
     assert rc == 2 and err.startswith(f"error: {csv}: y: the runs cannot separate")
     assert "B2, C2 aliased with the terms before them" in err
+
+
+def test_a_two_level_categorical_factor(tmp_path, capsys):
+    """A 3^2 factorial run with two tillers (CK, DT): the tiller is coded CK -1, DT +1, enters
+    no square (the fit summary's quadratic is not aliased by it), its coefficients are the
+    least-squares ones on that coding, the optimum is searched at each tiller and named by its
+    label, and the surfaces hold it at the optimum's level."""
+    import itertools
+    import statsmodels.formula.api as smf
+    rows = [(a, b, t) for a, b in itertools.product((-1, 0, 1), repeat=2) for t in ("CK", "DT")]
+    d = pd.DataFrame(rows * 2, columns=["a", "b", "tiller"])
+    D = np.where(d.tiller == "DT", 1.0, -1.0)
+    rng = np.random.default_rng(5)
+    d["burial_pct"] = (85 + 2 * d.a - 1.0 * d.b - 1.5 * d.a ** 2 + 3 * D + 0.8 * d.a * D
+                       + rng.normal(0, 0.3, len(d)))
+    d["depth"], d["speed"] = 200 + 10 * d.a, 1.0 + 0.3 * d.b
+    csv = tmp_path / "trial.csv"
+    d.drop(columns=["a", "b"]).to_csv(csv, index=False)
+    out = tmp_path / "o"
+    rc, stdout, err = _run([csv, "--factor", "depth:190:210:mm", "--factor", "speed:0.7:1.3:m/s",
+                            "--factor", "tiller:cat", "--response", "burial_pct:maximize:3:75:95",
+                            "--no-reduce", "--out", out], capsys)
+    assert rc == 0, err
+    s = json.loads((out / "summary.json").read_text())
+    r = s["responses"]["burial_pct"]
+    assert "C2" not in r["reduced"]["terms"] and "AC" in r["reduced"]["terms"]
+    ols = smf.ols("y ~ A + B + C + A:B + A:C + B:C + I(A**2) + I(B**2)",
+                  pd.DataFrame({"A": d.a, "B": d.b, "C": D, "y": d.burial_pct})).fit()
+    co = pd.read_csv(out / "coefficients_burial_pct.csv", index_col="term")["coefficient"]
+    assert co["C"] == pytest.approx(ols.params["C"], rel=1e-9)
+    assert co["AC"] == pytest.approx(ols.params["A:C"], rel=1e-9)
+    fs = {o["order"]: o for o in r["fit_summary"]["orders"]}
+    assert not fs["Quadratic"]["aliased"] and r["fit_summary"]["suggested"] == "Quadratic"
+    opt = s["optimum"]
+    assert opt["natural"]["tiller"] == "DT" and opt["coded"]["C"] == 1.0
+    sol = pd.read_csv(out / "optimum.csv")
+    assert set(sol["tiller"]) == {"CK", "DT"} and sol["tiller"].iloc[0] == "DT"
+    assert "optimum: depth" in stdout and "tiller DT" in stdout
+    report = (out / "report.md").read_text()
+    assert "| C | tiller | CK | DT | categorical |" in report
+    assert (out / "surfaces.png").is_file()
+    # three levels, or levels the column lacks, are refused; powers of it too
+    d.loc[0, "tiller"] = "RT"
+    d.drop(columns=["a", "b"]).to_csv(csv, index=False)
+    rc, _, err = _run([csv, "--factor", "depth", "--factor", "tiller:cat", "--response",
+                       "burial_pct", "--out", tmp_path / "x"], capsys)
+    assert rc == 2 and "holds 3 level(s) (CK, DT, RT)" in err and "--block" in err
+    rc, _, err = _run([csv, "--factor", "depth", "--factor", "tiller:cat:CK:ZT", "--response",
+                       "burial_pct", "--out", tmp_path / "x"], capsys)
+    assert rc == 2 and "2 levels given (CK, ZT)" in err
