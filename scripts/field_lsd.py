@@ -172,6 +172,8 @@ def main(argv=None):
         out = Path(args.out) if args.out else paths.OUT / f"lsd_{path.stem}"
         if out.exists():
             raise ValueError(f"{out}: exists; choose another --out (nothing is overwritten)")
+        if args.out and not out.absolute().parent.is_dir():
+            raise ValueError(f"--out {args.out}: its folder {out.absolute().parent} does not exist")
         df, raw = csvinput.read(path)
         results = analyse(df, path, args.group, args.response, args.summary, args.n, args.alpha,
                           args.protected)

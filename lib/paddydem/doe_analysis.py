@@ -321,6 +321,14 @@ def load_runs(path, factor_specs, response_specs, coded=False, block=None):
                                            spec["low"], spec["high"], spec["target"]))
     if block:
         data[BLOCK] = csvinput.labels(df, block, path)
+    # Design-Expert exports its run order as "Run" (a column "run_order" is ours): the
+    # residuals' run order, for a drift in time, when it numbers the runs 1..n once each
+    order_col = next((c for c in df.columns if str(c).strip().lower() in ("run", "run_order")
+                      and c not in names), None)
+    if order_col is not None:
+        ro = pd.to_numeric(df[order_col], errors="coerce")
+        if ro.notna().all() and sorted(ro.astype(float)) == list(range(1, len(df) + 1)):
+            data["run_order"] = ro.astype(int)
     notes = []
     if from_data:
         levels = {f.description: set(np.round(data[f.symbol], 6)) for f in factors
@@ -346,7 +354,8 @@ def load_runs(path, factor_specs, response_specs, coded=False, block=None):
                          f"those runs are left out of its fit ({len(data) - len(empty)} runs)")
     info = {"path": str(path), "sha256": hashlib.sha256(raw).hexdigest(), "rows": int(len(df)),
             "outside_low_high": outside, "coded_by_data_range": from_data,
-            "block_column": block, "notes": notes, "categorical": categorical}
+            "block_column": block, "notes": notes, "categorical": categorical,
+            "run_order_column": order_col if "run_order" in data.columns else None}
     return data, factors, responses, info
 
 
@@ -631,6 +640,11 @@ def write_outputs(dest, summary, fits, factors):
     ``residuals_<response>.csv``        actual, predicted, residual, leverage, studentized
                                         residuals, Cook's distance, run order (per run)
     ``pareto_<response>.png``           |t| of the starting model's terms
+    ``diagnostics_<response>.png``      Design-Expert's diagnostics: normal plot of the
+                                        externally studentized residuals, residuals against
+                                        predicted and against run order (the table's "Run" or
+                                        "run_order" column when it numbers the runs 1..n),
+                                        predicted against actual
     ``boxcox_<response>.png``           Box-Cox plot: ln(residual SS) against lambda, its 95 %
                                         interval, the current and recommended lambdas (where
                                         the response (+ k) is positive)
@@ -669,6 +683,8 @@ def write_outputs(dest, summary, fits, factors):
                                     co["p"].tolist(), 0.05, int(full.stats["df_residual"]),
                                     tmp / f"pareto_{s}.png", title=f"{name}: Pareto chart of "
                                     "the standardised effects (red: p < 0.05)")
+            plots.diagnostics_figure(fit.residuals, tmp / f"diagnostics_{s}.png",
+                                     title=f"{name}: residual diagnostics")
             bc = summary["responses"][name].get("box_cox")
             if bc:
                 plots.box_cox_figure(bc, tmp / f"boxcox_{s}.png", title=f"{name}: Box-Cox plot")

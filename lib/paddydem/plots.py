@@ -75,6 +75,37 @@ def surfaces_figure(fits, factors, path, title="", n=41, fixed=None):
     return save(fig, path)
 
 
+def diagnostics_figure(residuals, path, title="Residual diagnostics"):
+    """Design-Expert's four diagnostics from ``RSMFit.residuals``: normal probability plot of
+    the externally studentized residuals, those against predicted and against run order
+    (+-3 dashed: Design-Expert's outlier limits), predicted against actual. Returns the path."""
+    import numpy as np
+    from scipy import stats
+    r = residuals
+    ext = r["studentized_external"].to_numpy(float)
+    fig, axes = figure(2, 2, width=3.4, height=2.8, constrained_layout=True)
+    ok = np.isfinite(ext)
+    x = np.sort(ext[ok])
+    q = stats.norm.ppf((np.arange(1, x.size + 1) - 0.375) / (x.size + 0.25))   # Blom
+    ax = axes[0, 0]
+    ax.plot(x, q, "o", ms=3, color=COLOURS["sim"])
+    if x.size > 1:
+        ax.plot([x.min(), x.max()], [x.min(), x.max()], color=COLOURS["grey"], lw=1)
+    ax.set(xlabel="externally studentized residual", ylabel="normal quantile", title="Normal plot")
+    for ax, xs, xl in ((axes[0, 1], r["predicted"], "predicted"), (axes[1, 0], r["run_order"], "run")):
+        ax.plot(np.asarray(xs, float)[ok], ext[ok], "o", ms=3, color=COLOURS["sim"])
+        for y in (-3, 0, 3):
+            ax.axhline(y, color="#c0392b" if y else COLOURS["grey"], ls="--" if y else "-", lw=0.8)
+        ax.set(xlabel=xl, ylabel="ext. studentized residual", title=f"Residuals vs {xl}")
+    ax = axes[1, 1]
+    ax.plot(r["actual"], r["predicted"], "o", ms=3, color=COLOURS["sim"])
+    lo, hi = float(min(r["actual"].min(), r["predicted"].min())), float(max(r["actual"].max(), r["predicted"].max()))
+    ax.plot([lo, hi], [lo, hi], color=COLOURS["grey"], lw=1)
+    ax.set(xlabel="actual", ylabel="predicted", title="Predicted vs actual")
+    fig.suptitle(title)
+    return save(fig, path)
+
+
 def box_cox_figure(bc, path, title="Box-Cox plot"):
     """Design-Expert's Box-Cox plot from :func:`paddydem.transforms.box_cox`'s result ``bc``:
     ln(residual SS) against lambda, the 95 % interval's bounds (dashed), the best lambda (red)

@@ -185,7 +185,9 @@ def analyse(data, factors, responses, alpha_out=0.1, hierarchical=True, n_starts
         start = terms.get(r.name) if isinstance(terms, dict) else terms
         start = list(start) if start is not None else \
             rsm.without_categorical_powers(rsm.quadratic_terms(symbols), categorical)
-        d = data[symbols + [r.name] + ([block] if block else [])].dropna()
+        # the runs' order rides along (residuals against run order)
+        d = data[symbols + [r.name] + ([block] if block else [])
+                 + (["run_order"] if "run_order" in data.columns else [])].dropna()
         observed = d[r.name].copy()
         tr = transforms.get(r.name)
         if tr is not None and tr.kind != "none":

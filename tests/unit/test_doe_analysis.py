@@ -560,3 +560,28 @@ def test_a_two_level_categorical_factor(tmp_path, capsys):
     rc, _, err = _run([csv, "--factor", "depth", "--factor", "tiller:cat:CK:ZT", "--response",
                        "burial_pct", "--out", tmp_path / "x"], capsys)
     assert rc == 2 and "2 levels given (CK, ZT)" in err
+
+
+def test_design_experts_run_column_orders_the_residuals_and_diagnostics_are_drawn(tmp_path,
+                                                                                  capsys):
+    """Design-Expert exports Std and Run: the run order of the residuals (and their plot
+    against run) is the Run column, when it numbers the runs 1..n once each; a --out whose
+    folder does not exist is refused, not made."""
+    runs = CCD_YIELD.assign(Std=range(1, 14), Run=[13, 12, 11, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10])
+    csv = tmp_path / "dx.csv"
+    runs.to_csv(csv, index=False)
+    out = tmp_path / "o"
+    rc, _, err = _run([csv, "--factor", "time:80:90", "--factor", "temp:170:180", "--response", "y",
+                       "--out", out], capsys)
+    assert rc == 0, err
+    res = pd.read_csv(out / "residuals_y.csv")
+    assert res["run_order"].tolist() == runs["Run"].tolist()
+    assert json.loads((out / "summary.json").read_text())["input"]["run_order_column"] == "Run"
+    assert (out / "diagnostics_y.png").is_file()
+    runs.assign(Run=1).to_csv(csv, index=False)            # not an order: file order kept
+    assert _run([csv, "--factor", "time:80:90", "--factor", "temp:170:180", "--response", "y",
+                 "--out", tmp_path / "p"], capsys)[0] == 0
+    assert pd.read_csv(tmp_path / "p" / "residuals_y.csv")["run_order"].tolist() == list(range(1, 14))
+    rc, _, err = _run([csv, "--factor", "time", "--response", "y",
+                       "--out", tmp_path / "no" / "such" / "dir"], capsys)
+    assert rc == 2 and "its folder" in err and not (tmp_path / "no").exists()
