@@ -3,7 +3,7 @@ Analysis and Numerical Optimization, on a CSV from EDEM, a soil bin, a field tri
 
     /usr/bin/python3 scripts/analyse_doe.py RUNS.csv --factor NAME[:LOW:HIGH[:UNIT]] ...
         --response COLUMN[:GOAL[:IMPORTANCE[:LOW:HIGH[:TARGET]]]] ...
-        [--model linear|2fi|quadratic] [--terms [COLUMN=]A,B,AB,A2] [--no-reduce]
+        [--model linear|2fi|quadratic|cubic|suggested] [--terms [COLUMN=]A,B,AB,A2] [--no-reduce]
         [--alpha-out 0.1] [--block COLUMN] [--coded] [--transform COLUMN=ln] [--out DIR]
 
 Example, seed 001's Tables 6 and 8 with Table 10's goals (the runs in natural units):
@@ -41,8 +41,10 @@ def main(argv=None):
                     help="a response column; GOAL minimize|maximize|target|in_range|none "
                          "(in_range: a constraint, LOW:HIGH needed), IMPORTANCE 1-5, LOW:HIGH "
                          "desirability limits (default the observed range)")
-    ap.add_argument("--model", default="quadratic", choices=sorted(doe_analysis.MODELS),
-                    help="starting model family (default quadratic)")
+    ap.add_argument("--model", default="quadratic",
+                    choices=sorted(doe_analysis.MODELS) + [doe_analysis.SUGGESTED],
+                    help="starting model family (default quadratic); suggested: the order each "
+                         "response's fit summary suggests (Design-Expert's default)")
     ap.add_argument("--terms", action="append", default=[], metavar="[COLUMN=]T1,T2,...",
                     help="starting model terms, for every response or one COLUMN")
     ap.add_argument("--no-reduce", action="store_true",

@@ -47,7 +47,10 @@ __all__ = ["MODELS", "parse_factor", "parse_response", "parse_terms", "factor_sy
 #: model families: name -> function of the symbols giving the terms (without intercept)
 MODELS = {"linear": rsm.linear_terms,
           "2fi": lambda s: rsm.linear_terms(s) + rsm.interaction_terms(s),
-          "quadratic": rsm.quadratic_terms}
+          "quadratic": rsm.quadratic_terms, "cubic": rsm.cubic_terms}
+#: ``--model suggested``: each response starts from the order its fit summary suggests
+SUGGESTED = "suggested"
+_ORDER_MODEL = {"Linear": "linear", "2FI": "2fi", "Quadratic": "quadratic", "Cubic": "cubic"}
 
 _GOALS = ("minimize", "maximize", "target", "in_range", "none")
 
@@ -437,16 +440,34 @@ def analyse(data, factors, responses, model="quadratic", terms=None, reduce=True
     the two-level categorical factors (``load_runs``' info): no powers of them in a model, the
     optimum searched at their levels, which its natural values name."""
     categorical = categorical or {}
-    if model not in MODELS:
-        raise ValueError(f"--model {model!r}: must be one of {', '.join(MODELS)}")
+    if model not in MODELS and model != SUGGESTED:
+        raise ValueError(f"--model {model!r}: must be one of {', '.join(MODELS)}, {SUGGESTED}")
     by_transform = check_transforms(data, responses, transforms)
     original = data
     data = data.copy()
     for name, t in by_transform.items():
         data[name] = t.forward(data[name])
     symbols = designs.symbols_of(factors)
+    key = BLOCK if block else None
+    # Design-Expert's first screen: which polynomial order the data support (and, with
+    # --model suggested, the order each response starts from)
+    screens = {}
+    for r in responses:
+        try:
+            screens[r.name] = rsm.fit_summary(data, r.name, symbols, block=key,
+                                              categorical=tuple(categorical))
+        except (ValueError, np.linalg.LinAlgError) as exc:
+            screens[r.name] = exc
+    started_from = {}
     by_response = {}
     for r in responses:
+        family = model
+        if model == SUGGESTED:
+            fs = screens[r.name]
+            order = None if isinstance(fs, Exception) else fs["suggested"]
+            # nothing significant (or no screen): the main effects, said in the summary
+            family = _ORDER_MODEL.get(order, "linear")
+            started_from[r.name] = {"suggested": order, "model": family}
         given = (terms or {}).get(r.name)
         if given is not None:
             try:
@@ -458,10 +479,9 @@ def analyse(data, factors, responses, model="quadratic", terms=None, reduce=True
             if bad:
                 raise ValueError(f"--terms for {r.name}: {', '.join(bad)} raise a categorical "
                                  "factor to a power (its square is the intercept)")
-        by_response[r.name] = given or rsm.without_categorical_powers(MODELS[model](symbols),
+        by_response[r.name] = given or rsm.without_categorical_powers(MODELS[family](symbols),
                                                                       categorical)
     _check_model(data, factors, responses, by_response, block)
-    key = BLOCK if block else None
     # rsmstudy transforms the original values itself (observed ranges, goals in y's units)
     summary, fits = rsmstudy.analyse(original, factors, responses, alpha_out=alpha_out,
                                      n_starts=n_starts, seed=seed, terms=by_response,
@@ -487,16 +507,17 @@ def analyse(data, factors, responses, model="quadratic", terms=None, reduce=True
             bc["current"] = (t.kind if t.kind != "power" else f"power:lambda={t.lam:g}") if t else "none"
         summary["responses"][r.name]["box_cox"] = bc
     for r in responses:
-        # Design-Expert's first screen: which polynomial order the data support
-        try:
-            fs = rsm.fit_summary(data, r.name, symbols, block=key, categorical=tuple(categorical))
-        except (ValueError, np.linalg.LinAlgError) as exc:
+        fs = screens[r.name]
+        if isinstance(fs, Exception):
+            summary["responses"][r.name]["fit_summary"] = {"error": str(fs)}
             fs = None
-            summary["responses"][r.name]["fit_summary"] = {"error": str(exc)}
-        if fs is not None:
+        else:
             summary["responses"][r.name]["fit_summary"] = {
                 "suggested": fs["suggested"],
-                "orders": fs["summary"].reset_index(names="order").to_dict(orient="records")}
+                "orders": fs["summary"].reset_index(names="order").to_dict(orient="records"),
+                "curvature": _curvature(fs, data, symbols)}
+            if r.name in started_from:
+                summary["responses"][r.name]["fit_summary"]["started_from"] = started_from[r.name]
         fits[r.name].fit_summary = fs
     missing = {name: rsm.missing_parents(t) for name, t in by_response.items()}
     summary["model_notes"] = [
@@ -506,6 +527,23 @@ def analyse(data, factors, responses, model="quadratic", terms=None, reduce=True
                         "reduce": bool(reduce), "alpha_out": alpha_out, "block": block,
                         "starting_terms": by_response}
     return summary, fits
+
+
+def _curvature(fs, data, symbols):
+    """The curvature test of a two-level factorial with centre points, or None: its quadratic
+    adds one column over the 2FI (every square is the same column on such runs), so the fit
+    summary's "Quadratic vs 2FI" row (aliased) is the centre points against the factorial
+    points, Design-Expert's "Curvature" [1 df]. {F, p, df}."""
+    coded = data[symbols].to_numpy(float)
+    two_level = np.all(np.isin(np.round(coded, 9), (-1.0, 0.0, 1.0)))
+    centre = np.all(np.abs(coded) < 1e-9, axis=1)
+    factorial = np.all(np.abs(np.abs(coded) - 1.0) < 1e-9, axis=1)
+    if not (two_level and centre.any() and (centre | factorial).all()):
+        return None
+    row = fs["sequential"].loc["Quadratic vs 2FI"]
+    if row["df"] != 1 or not np.isfinite(row["p"]):
+        return None
+    return {"F": float(row["F"]), "p": float(row["p"]), "df": 1}
 
 
 def _coefficients_frame(fit):
@@ -566,6 +604,18 @@ def report_markdown(summary, fits, factors):
             L += ["Fit summary (which order the data support; the full tables in "
                   "`fit_summary_<response>.md`):", "",
                   rsm.fit_summary_markdown(fit.fit_summary).split("\n\n")[0], ""]
+            fsr = r.get("fit_summary", {})
+            if fsr.get("curvature"):
+                c = fsr["curvature"]
+                L += [f"Curvature (centre points against the factorial points, 1 df; the "
+                      f"Quadratic row above): F = {c['F']:.4g}, p = {c['p']:.4g}"
+                      + (": the two-level model misses a curvature it cannot place (add axial "
+                         "runs: a central composite)" if c["p"] < 0.05 else ": none shown") + ".", ""]
+            if fsr.get("started_from"):
+                sf = fsr["started_from"]
+                L += [f"Started from the {sf['model']} model"
+                      + (f" (suggested {sf['suggested']})." if sf["suggested"] else
+                         " (no order suggested: no added terms significant).") , ""]
         L += [f"Coded: `{r['reduced']['equation_coded']}`", "",
               f"Natural units: `{r['reduced']['equation_natural']}`", ""]
         if r["reduced"]["elimination_log"]:

@@ -585,3 +585,39 @@ def test_design_experts_run_column_orders_the_residuals_and_diagnostics_are_draw
     rc, _, err = _run([csv, "--factor", "time", "--response", "y",
                        "--out", tmp_path / "no" / "such" / "dir"], capsys)
     assert rc == 2 and "its folder" in err and not (tmp_path / "no").exists()
+
+
+def test_a_factorial_with_centre_points_starts_from_its_suggested_order_and_tests_curvature(
+        tmp_path, capsys):
+    """--model suggested (Design-Expert's default) starts a 2^3 factorial with 4 centre points
+    from the 2FI its fit summary suggests, where the quadratic default stops at aliased
+    squares; the curvature test is the centre points against the factorial points, as an OLS
+    with a centre-point indicator gives it."""
+    import statsmodels.formula.api as smf
+    pts = [(a, b, c) for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)] + [(0, 0, 0)] * 4
+    d = pd.DataFrame(pts, columns=["a", "b", "c"]).astype(float)
+    rng = np.random.default_rng(2)
+    d["y"] = 10 + 2 * d.a - d.b + 1.0 * d.a * d.b + 0.4 * (d.a == 0) + rng.normal(0, 0.1, len(d))
+    csv = tmp_path / "fact.csv"
+    d.to_csv(csv, index=False)
+    args = [csv, "--factor", "a", "--factor", "b", "--factor", "c", "--response", "y"]
+    rc, _, err = _run(args + ["--out", tmp_path / "q"], capsys)
+    assert rc == 2 and "B2, C2 aliased" in err
+    out = tmp_path / "s"
+    rc, _, err = _run(args + ["--model", "suggested", "--no-reduce", "--out", out], capsys)
+    assert rc == 0, err
+    fsr = json.loads((out / "summary.json").read_text())["responses"]["y"]["fit_summary"]
+    assert fsr["started_from"] == {"suggested": "2FI", "model": "2fi"}
+    ref = smf.ols("y ~ (a + b + c) ** 2 + I(a == 0)", d).fit()
+    cur = ref.t_test("I(a == 0)[T.True] = 0")
+    assert fsr["curvature"]["F"] == pytest.approx(float(cur.tvalue) ** 2, rel=1e-9)
+    assert fsr["curvature"]["p"] == pytest.approx(float(cur.pvalue), rel=1e-9)
+    assert fsr["curvature"]["p"] < 0.05
+    assert "misses a curvature" in (out / "report.md").read_text()
+    # a central composite has no such test (its squares are estimable)
+    csv2 = tmp_path / "ccd.csv"
+    CCD_YIELD.to_csv(csv2, index=False)
+    assert _run([csv2, "--factor", "time:80:90", "--factor", "temp:170:180", "--response", "y",
+                 "--model", "suggested", "--out", tmp_path / "c"], capsys)[0] == 0
+    fsr = json.loads((tmp_path / "c" / "summary.json").read_text())["responses"]["y"]["fit_summary"]
+    assert fsr["curvature"] is None and fsr["started_from"]["model"] == "quadratic"
