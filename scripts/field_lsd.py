@@ -23,6 +23,7 @@ folder). Bad input: one line naming the file, row or column, exit 2, nothing wri
 import argparse
 import hashlib
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -165,8 +166,8 @@ def main(argv=None):
     try:
         if not 0 < args.alpha < 1:
             raise ValueError(f"--alpha {args.alpha}: must lie in (0, 1)")
-        if args.n is not None and args.n.strip().lstrip("+-").isdigit():
-            args.n = int(args.n)
+        if args.n is not None and re.fullmatch(r"\s*[+-]?\d+(\.0*)?\s*", args.n):
+            args.n = int(float(args.n))
             if args.n < 2:
                 raise ValueError(f"--n {args.n}: a summary's sd needs >= 2 replicates")
         out = Path(args.out) if args.out else paths.OUT / f"lsd_{path.stem}"

@@ -88,6 +88,25 @@ def stage_dirs(out_root, study, profile, shared=None):
     return found
 
 
+def shared_prefixes(meta):
+    """{group: prefix} of the shared sub-studies a study used: its summary's
+    ``shared_prefixes``; for a summary from before them (2026-12-25), the PB of its heap
+    protocol (``calib_<profile>_lift<v>`` when its lifting speed is not the profile's) and the
+    repository's shear (``calib_<profile>``), as the driver named them then.
+
+    >>> shared_prefixes({"profile": "standard", "lift_speed_m_s": 0.1})["pb"]
+    'calib_standard_lift0p1'
+    """
+    if meta.get("shared_prefixes"):
+        return meta["shared_prefixes"]
+    base = f"calib_{meta['profile']}"
+    profiles = json.loads((paths.DATA / "calibration" / "profiles.json").read_text())
+    lift = meta.get("lift_speed_m_s")
+    default = profiles.get(meta["profile"], {}).get("repose", {}).get("lift_speed")
+    protocol = "" if lift is None or lift == default else f"_lift{lift:g}".replace(".", "p")
+    return {"pb": base + protocol, "shear": base}
+
+
 def freeze(out_root, study, dest):
     out_root, dest = Path(out_root), Path(dest)
     src = out_root / study
@@ -95,7 +114,7 @@ def freeze(out_root, study, dest):
     if not summary.is_file():
         raise SystemExit(f"error: {summary}: no such file (is {study!r} a study in {out_root}?)")
     meta = json.loads(summary.read_text())
-    groups = stage_dirs(out_root, study, meta["profile"], meta.get("shared_prefixes"))
+    groups = stage_dirs(out_root, study, meta["profile"], shared_prefixes(meta))
     try:
         with records.new_dir_whole(dest) as tmp:    # all or nothing: no half-written freeze
             return _write(src, groups, tmp)

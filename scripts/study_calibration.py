@@ -14,7 +14,8 @@ repository's, ``_noshear`` with ``--skip-shear``): one sub-study per stage
 (``<study>_pb``, ``_sa``, ``_bbd``, ``_shear_f``, ``_shear_v<k>``, ``_verify<k>``,
 ``_shear_check``), ``summary.json`` (the targets with their sources, ``criteria``: each
 criterion's end-state error, tolerance and ``reached``; ``reached``: all of them), PNG figures.
-A study run again removes its earlier figures first; each is drawn again when its stage ends.
+A study run again with other targets (a ``--study`` name given twice) removes its earlier
+figures first; each is drawn again when its stage ends.
 
 Targets: ``--targets FILE`` (the layout of ``data/targets/calibration_targets.json``, the
 default), each value overridden by ``--target-angle`` / ``--target-shear``; the file is not
@@ -930,7 +931,7 @@ def shear_run_obs(df, sigmas, x, seed=None):
             if desc.endswith(stress_suffix(s)):
                 v[j] = tau
         if sd is None or (isinstance(sd, float) and math.isnan(sd)):
-            m = re.search(r"_s(\d+)_\d+k$", desc)
+            m = re.search(r"_s(\d+)_[\dp]+k$", desc)       # stress_suffix: _50k, _50p4k
             sd = int(m.group(1)) if m else seed
         out.append((np.asarray(x[desc] if isinstance(x, dict) else x, float), v,
                     None if sd is None else int(sd)))
@@ -1153,9 +1154,9 @@ def shear_pngs(study, best, sigmas, tvec, out_dir):
     fig, ax = plt.subplots(figsize=(5, 3.5))
     for s in sigmas:
         # the first seed's curve where the point ran on several
-        k = int(s / 1e3)
-        d = sorted([*run_root.glob(f"{best['tag']}_{k}k"),
-                    *run_root.glob(f"{best['tag']}_s*_{k}k")])[0] / "shear.csv"
+        k = stress_suffix(s)
+        d = sorted([*run_root.glob(f"{best['tag']}{k}"),
+                    *run_root.glob(f"{best['tag']}_s*{k}")])[0] / "shear.csv"
         c = pd.read_csv(d)
         ax.plot(c["u_m"] * 1e3, c["tau_Pa"] / 1e3, label=f"{s / 1e3:.0f} kPa")
     ax.set_xlabel("shear displacement [mm]")
@@ -1339,14 +1340,27 @@ def main(argv=None):
                # sub-studies shared with other studies: the PB (per heap protocol), the shear
                # (per soil) -- scripts/freeze_calibration.py freezes them from these
                "shared_prefixes": {"pb": shared + protocol, "shear": shared + soil}}
-    # figures and tables of an earlier invocation (other options, or cut off) go: each is drawn
-    # again when its stage finishes, from the runs, which are kept
-    old = [f for f in DRAWN if (out_dir / f).is_file()]
-    for f in old:
-        (out_dir / f).unlink()
-    if old:
-        log(f"removed {len(old)} figure(s) and table(s) of an earlier invocation of {study} "
-            "(drawn again as their stages finish)")
+    # figures and tables of an earlier invocation with other targets or protocol (a --study
+    # name given twice) go: each is drawn again when its stage finishes, from the runs, which
+    # are kept. The same invocation resumed keeps them (a rerun that stops early loses none)
+    same = ("profile", "target_angle_deg", "target_shear_Pa", "lift_speed_m_s")
+    try:
+        before = json.loads((out_dir / "summary.json").read_text())
+    except (OSError, ValueError):
+        before = None
+    if before is not None and any(before.get(k) != summary[k] for k in same):
+        old = [f for f in DRAWN if (out_dir / f).is_file()]
+        for f in old:
+            (out_dir / f).unlink()
+        if old:
+            log(f"removed {len(old)} figure(s) and table(s) of an earlier invocation of {study} "
+                "with other targets (drawn again as their stages finish)")
+    if args.skip_shear and not args.study:
+        earlier = paths.OUT / study[:-len("_noshear")]
+        if (earlier / "summary.json").is_file() and \
+                "shear" not in json.loads((earlier / "summary.json").read_text()):
+            log(f"note: {earlier.name} may hold an angle-only study from before the _noshear names "
+                f"(2026-12-25); pass --study {earlier.name} to resume it")
 
     def save_summary():
         # after every stage, so that a study cut off later keeps what it has

@@ -342,13 +342,14 @@ def load_runs(path, factor_specs, response_specs, coded=False, block=None):
             notes.append(f"{', '.join(odd)}: more than 3 levels and no LOW:HIGH, so the extreme "
                          "runs are coded +-1; for a central composite give the factorial levels "
                          "as LOW:HIGH (the coded equation depends on it, the natural one does not)")
-    used = [spec["name"] for spec in factor_specs] + [r["column"] for r in response_specs]
+    used = [spec["name"] for spec in factor_specs] + [r["column"] for r in response_specs] \
+        + ([block] if block else [])
     again = df.duplicated(subset=used)
     if again.any():
         lines = [int(i) for i in df.index[again]]
         notes.append(f"{path}: line(s) {', '.join(map(str, lines[:8]))}{' ...' if len(lines) > 8 else ''} "
-                     "repeat an earlier line in every factor and response; counted as replicates "
-                     "(pure error), which a pasted row is not")
+                     "repeat an earlier line in every factor and response; they count as "
+                     "replicates (pure error): remove them if they were pasted twice")
     for r in responses:
         empty = [int(i) for i in data.index[data[r.name].isna()]]
         if empty:
@@ -419,9 +420,10 @@ def check_transforms(data, responses, transforms):
         bad = y.notna() & ~t.domain_ok(y.fillna(0.0))
         if bad.any():
             line = int(bad.index[np.flatnonzero(bad.to_numpy())[0]])
-            need = float(-y[y.notna()].min()) + (0.0 if t.kind == "sqrt" else 1e-9)
+            need = float(-y[y.notna()].min())
             raise ValueError(f"line {line}: column '{t.column}' = {y[line]:g}: {t.label()} needs "
-                             f"{t.column} + k {t.domain_text()} (k {t.k:g}); give k > {need:.6g}")
+                             f"{t.column} + k {t.domain_text()} (k {t.k:g}); give k "
+                             f"{'>=' if t.kind == 'sqrt' else '>'} {need:.6g}")
         out[t.column] = t
     return out
 
@@ -515,7 +517,7 @@ def analyse(data, factors, responses, model="quadratic", terms=None, reduce=True
             summary["responses"][r.name]["fit_summary"] = {
                 "suggested": fs["suggested"],
                 "orders": fs["summary"].reset_index(names="order").to_dict(orient="records"),
-                "curvature": _curvature(fs, data, symbols)}
+                "curvature": _curvature(fs, data, symbols, tuple(categorical))}
             if r.name in started_from:
                 summary["responses"][r.name]["fit_summary"]["started_from"] = started_from[r.name]
         fits[r.name].fit_summary = fs
@@ -529,18 +531,27 @@ def analyse(data, factors, responses, model="quadratic", terms=None, reduce=True
     return summary, fits
 
 
-def _curvature(fs, data, symbols):
+def _curvature(fs, data, symbols, categorical=()):
     """The curvature test of a two-level factorial with centre points, or None: its quadratic
-    adds one column over the 2FI (every square is the same column on such runs), so the fit
-    summary's "Quadratic vs 2FI" row (aliased) is the centre points against the factorial
-    points, Design-Expert's "Curvature" [1 df]. {F, p, df}."""
-    coded = data[symbols].to_numpy(float)
+    adds one column over the lower orders (every square is the same column on such runs), so
+    the fit summary's "Quadratic vs ..." row (aliased) is the centre points against the
+    factorial points, Design-Expert's "Curvature" [1 df]. {F, p, df}. Categorical factors
+    (``categorical`` symbols) are left out of "centre" and "factorial": Design-Expert puts
+    centre points at each of their levels."""
+    numeric = [s for s in symbols if s not in set(categorical)]
+    if not numeric:
+        return None
+    coded = data[numeric].to_numpy(float)
     two_level = np.all(np.isin(np.round(coded, 9), (-1.0, 0.0, 1.0)))
     centre = np.all(np.abs(coded) < 1e-9, axis=1)
     factorial = np.all(np.abs(np.abs(coded) - 1.0) < 1e-9, axis=1)
     if not (two_level and centre.any() and (centre | factorial).all()):
         return None
-    row = fs["sequential"].loc["Quadratic vs 2FI"]
+    # "Quadratic vs 2FI", or "vs Linear" where a fraction's 2FI adds nothing
+    rows = [r for r in fs["sequential"].index if str(r).startswith("Quadratic vs ")]
+    if not rows:
+        return None
+    row = fs["sequential"].loc[rows[0]]
     if row["df"] != 1 or not np.isfinite(row["p"]):
         return None
     return {"F": float(row["F"]), "p": float(row["p"]), "df": 1}

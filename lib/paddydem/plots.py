@@ -118,7 +118,7 @@ def box_cox_figure(bc, path, title="Box-Cox plot"):
     for x in (bc["ci_low"], bc["ci_high"]):
         ax.axvline(x, color=COLOURS["grey"], ls="--", lw=1)
     ax.axvline(bc["best"], color="#c0392b", lw=1, label=f"best {bc['best']:.2f}")
-    current = {v: k for k, v in transforms.STANDARD.items()}.get(bc.get("current", "none"))
+    current = dict({v: k for k, v in transforms.STANDARD.items()}, log10=0.0).get(bc.get("current", "none"))
     if current is None and str(bc.get("current", "")).startswith("power:lambda="):
         current = float(bc["current"].split("=")[1])
     if current is not None:

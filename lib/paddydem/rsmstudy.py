@@ -249,8 +249,13 @@ def analyse(data, factors, responses, alpha_out=0.1, hierarchical=True, n_starts
             bounds = [(-1.0, 1.0)] * len(symbols)
             for i, lev in zip(cat, levels):
                 bounds[i] = (lev, lev)
-            found.append(desirability.optimize(predictors, goals, bounds, n_starts=n_starts,
-                                               seed=seed, factors=factors))
+            if len(cat) == len(symbols):
+                # nothing free to search: score the level combination itself
+                found.append(desirability.evaluate([lo for lo, _ in bounds], predictors, goals,
+                                                   factors=factors))
+            else:
+                found.append(desirability.optimize(predictors, goals, bounds, n_starts=n_starts,
+                                                   seed=seed, factors=factors))
         best = max(found, key=lambda b: b.D if np.isfinite(b.D) else -1.0)
         every = sorted((x for b in found for x in (b.solutions or [b])),
                        key=lambda x: -(x.D if np.isfinite(x.D) else -1.0))
@@ -281,7 +286,7 @@ def _interval(fit, x0, tr=None):
                   "df", "level")}
     if tr is not None and tr.kind != "none":
         for lo, hi in (("ci_low", "ci_high"), ("pi_low", "pi_high")):
-            a, b = float(tr.inverse(c[lo])), float(tr.inverse(c[hi]))
+            a, b = float(tr.inverse(c[lo], edge=True)), float(tr.inverse(c[hi], edge=True))
             c[lo], c[hi] = (a, b) if tr.increasing else (b, a)
         c["predicted"] = float(tr.inverse(c["predicted"]))
         c["scale"] = tr.label()

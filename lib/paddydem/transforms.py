@@ -70,10 +70,28 @@ class Transform:
                     "inverse_sqrt": lambda: 1.0 / np.sqrt(z),
                     "power": lambda: z ** self.lam}[self.kind]()
 
-    def inverse(self, t):
+    def inverse(self, t, edge=False):
         """y from y' [y's unit]; a y' outside the transform's range (a negative sqrt, say, that
-        a fitted polynomial can predict) gives NaN, not a wrong y."""
+        a fitted polynomial can predict) gives NaN, not a wrong y. ``edge`` (an interval's
+        bound): such a y' is taken to the range's edge instead (y = -k, or +inf for the
+        inverse kinds), so the interval keeps its other end."""
         t = np.asarray(t, float)
+        if edge:
+            if self.kind in ("inverse", "inverse_sqrt") or (self.kind == "power" and self.lam < 0):
+                t = np.where(t > 0, t, 0.0)          # 1 / 0+ = +inf
+            elif self.kind in ("sqrt", "power"):
+                t = np.maximum(t, 0.0)
+            with np.errstate(divide="ignore"):
+                if self.kind == "inverse":
+                    return np.where(t > 0, 1.0 / np.where(t > 0, t, 1.0), np.inf) - self.k
+                if self.kind == "inverse_sqrt":
+                    return np.where(t > 0, 1.0 / np.where(t > 0, t, 1.0) ** 2, np.inf) - self.k
+                if self.kind == "power" and self.lam < 0:
+                    return np.where(t > 0, np.where(t > 0, t, 1.0) ** (1.0 / self.lam), np.inf) - self.k
+                if self.kind == "sqrt":
+                    return t ** 2 - self.k
+                if self.kind == "power":
+                    return t ** (1.0 / self.lam) - self.k
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             z = {"none": lambda: t, "sqrt": lambda: np.where(t >= 0, t ** 2, np.nan),
                  "ln": lambda: np.exp(t), "log10": lambda: 10.0 ** t,

@@ -621,3 +621,44 @@ def test_a_factorial_with_centre_points_starts_from_its_suggested_order_and_test
                  "--model", "suggested", "--out", tmp_path / "c"], capsys)[0] == 0
     fsr = json.loads((tmp_path / "c" / "summary.json").read_text())["responses"]["y"]["fit_summary"]
     assert fsr["curvature"] is None and fsr["started_from"]["model"] == "quadratic"
+
+
+def test_review_cases_fraction_with_centres_categorical_only_and_curvature_by_level(tmp_path,
+                                                                                    capsys):
+    """A 2^(3-1) fraction with centre points (its 2FI adds nothing, so the curvature row is
+    "Quadratic vs Linear") runs and gets its curvature test; a design of one categorical factor
+    is scored at each level; centre points at each categorical level give the curvature test
+    over the numeric factors."""
+    pts = [(a, b, a * b) for a in (-1, 1) for b in (-1, 1)] + [(0, 0, 0)] * 4
+    d = pd.DataFrame(pts, columns=["a", "b", "c"]).astype(float)
+    d["y"] = 3 + d.a + 0.5 * d.c + 1.0 * (d.a == 0) + np.random.default_rng(4).normal(0, 0.05, 8)
+    csv = tmp_path / "frac.csv"
+    d.to_csv(csv, index=False)
+    out = tmp_path / "f"
+    rc, _, err = _run([csv, "--factor", "a", "--factor", "b", "--factor", "c", "--response", "y",
+                       "--model", "linear", "--out", out], capsys)
+    assert rc == 0, err
+    cur = json.loads((out / "summary.json").read_text())["responses"]["y"]["fit_summary"]["curvature"]
+    assert cur is not None and cur["p"] < 0.05
+    # one categorical factor: CK vs DT, each level scored
+    t = pd.DataFrame({"tiller": ["CK"] * 4 + ["DT"] * 4, "burial": [84, 86, 85, 85.5, 92, 93, 91, 92.5]})
+    t.to_csv(csv, index=False)
+    rc, stdout, err = _run([csv, "--factor", "tiller:cat", "--response", "burial:maximize:3:80:95",
+                            "--out", tmp_path / "t"], capsys)
+    assert rc == 0, err
+    opt = json.loads((tmp_path / "t" / "summary.json").read_text())["optimum"]
+    assert opt["natural"]["tiller"] == "DT"
+    assert opt["predictions"]["burial"] == pytest.approx(t.burial[4:].mean())
+    assert len(pd.read_csv(tmp_path / "t" / "optimum.csv")) == 2
+    # a 2^2 + 3 centres at each of two levels, with a bump at the centre
+    rows = [(a, b, lev) for lev in ("CK", "DT") for a, b in
+            [(-1, -1), (-1, 1), (1, -1), (1, 1), (0, 0), (0, 0), (0, 0)]]
+    c = pd.DataFrame(rows, columns=["a", "b", "tiller"])
+    c["y"] = (10 + c.a + 2 * (c.tiller == "DT") + 1.5 * ((c.a == 0) & (c.b == 0))
+              + np.random.default_rng(6).normal(0, 0.05, len(c)))
+    c.to_csv(csv, index=False)
+    rc, _, err = _run([csv, "--factor", "a", "--factor", "b", "--factor", "tiller:cat",
+                       "--response", "y", "--model", "suggested", "--out", tmp_path / "c"], capsys)
+    assert rc == 0, err
+    fsr = json.loads((tmp_path / "c" / "summary.json").read_text())["responses"]["y"]["fit_summary"]
+    assert fsr["curvature"] is not None and fsr["curvature"]["p"] < 1e-3

@@ -803,3 +803,24 @@ def test_an_angle_only_study_and_a_target_beyond_the_path(study, capsys):
     log = capsys.readouterr().out
     assert s["steepest"]["bracketed"] is False and "did not cross 80 deg" in log
     assert s["reached"] is False and "angle NOT reached" in log
+
+
+def test_shear_figures_find_runs_at_stresses_of_no_whole_kpa(load_script, monkeypatch, tmp_path):
+    """Runs are named by stress_suffix (50.4 kPa: _50p4k); the shear figures and the seed read
+    from a run's name use the same names (a glob of int(kPa) found none and raised after every
+    run of a study)."""
+    mod = load_script("study_calibration")
+    monkeypatch.setattr(paths, "OUT", tmp_path)
+    sigmas = [50.4e3, 100e3, 150e3]
+    for s in sigmas:
+        d = tmp_path / "st_check" / "runs" / f"c_abc_s2{mod.stress_suffix(s)}"
+        d.mkdir(parents=True)
+        (d / "shear.csv").write_text("u_m,tau_Pa\n0,0\n0.001,%g\n" % (0.7 * s))
+    best = {"stage": "check", "tag": "c_abc", "tau_Pa": [0.7 * s for s in sigmas]}
+    mc = mod.shear_pngs("st", best, sigmas, np.array([0.7 * s for s in sigmas]), tmp_path)
+    assert (tmp_path / "shear_curves.png").is_file() and (tmp_path / "mohr_coulomb.png").is_file()
+    assert mc is not None
+    df = pd.DataFrame({"description": [f"c_abc_s2{mod.stress_suffix(s)}" for s in sigmas],
+                       "r.tau_strength_Pa": [0.7 * s for s in sigmas]})
+    obs = mod.shear_run_obs(df, sigmas, np.zeros(2))
+    assert {seed for _, _, seed in obs} == {2}

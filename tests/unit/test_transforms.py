@@ -129,3 +129,12 @@ def test_forward_and_inverse_agree_and_a_prediction_outside_the_range_is_nan():
         assert t.inverse(t.forward(y)) == pytest.approx(y, rel=1e-12), spec
     assert np.isnan(transforms.parse("y=sqrt").inverse(-0.2))
     assert transforms.parse("y=column=ln", columns=["y=column"]).column == "y=column"
+
+
+def test_an_interval_past_the_transforms_range_ends_at_its_edge():
+    """A sqrt interval reaching below 0 in sqrt units ends at y = -k; an inverse one crossing 0
+    is unbounded above: a bound, not NaN."""
+    t = transforms.parse("y=sqrt:k=1")
+    assert t.inverse(-0.3, edge=True) == -1.0 and np.isnan(t.inverse(-0.3))
+    inv = transforms.parse("y=inverse")
+    assert inv.inverse(-0.1, edge=True) == np.inf and inv.inverse(0.5, edge=True) == 2.0
