@@ -18,8 +18,9 @@ A study run again with other targets (a ``--study`` name given twice) removes it
 figures first; each is drawn again when its stage ends.
 
 Targets: ``--targets FILE`` (the layout of ``data/targets/calibration_targets.json``, the
-default), each value overridden by ``--target-angle`` / ``--target-shear``; the file is not
-read when both are given. ``--skip-shear`` calibrates the angle alone and needs no shear
+default), each value overridden by ``--target-angle`` / ``--target-shear``; the default file is not
+read when both are given (a ``--targets`` file is always read and checked whole). ``--skip-shear``
+calibrates the angle alone and needs no shear
 targets. The smoke profile runs one heap and one shear (at the target stress nearest 100 kPa)
 and reports their misses; it calibrates nothing (``calibrated`` false).
 
