@@ -124,7 +124,7 @@ def test_summaries_with_their_own_n_read_as_the_replicates_do(field_lsd, tmp_pat
                       "--out", str(tmp_path / "r")]) == 0
     assert field_lsd([str(summ), "--group", "cotton", "--summary", "mean:sd", "--n", "plots",
                       "--out", str(tmp_path / "s")]) == 0, capsys.readouterr().err
-    assert field_lsd([str(summ), "--group", "cotton", "--summary", "mean:sd", "--n", "5",
+    assert field_lsd([str(summ), "--group", "cotton", "--summary", "mean:sd", "--n", "5.0",
                       "--out", str(tmp_path / "c")]) == 0
     by = {d: json.loads((tmp_path / d / "summary.json").read_text())["indicators"]
           for d in "rsc"}
