@@ -64,12 +64,7 @@ def main(argv=None):
     try:
         if not 0 < args.alpha_out < 1:
             raise ValueError(f"--alpha-out {args.alpha_out}: must lie in (0, 1)")
-        out = Path(args.out) if args.out else paths.OUT / f"doe_{Path(args.runs).stem}"
-        if out.exists():
-            raise ValueError(f"{out}: exists; choose another --out (nothing is overwritten)")
-        if args.out and not out.absolute().parent.is_dir():
-            # a mistyped path: not made silently
-            raise ValueError(f"--out {args.out}: its folder {out.absolute().parent} does not exist")
+        out = paths.new_out_dir(args.out, paths.OUT / f"doe_{Path(args.runs).stem}")
         # the specs are parsed against the table's columns (a header may hold colons)
         data, facs, resps, info = doe_analysis.load_runs(args.runs, args.factor, args.response,
                                                          coded=args.coded, block=args.block)

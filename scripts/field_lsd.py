@@ -170,11 +170,7 @@ def main(argv=None):
             args.n = int(float(args.n))
             if args.n < 2:
                 raise ValueError(f"--n {args.n}: a summary's sd needs >= 2 replicates")
-        out = Path(args.out) if args.out else paths.OUT / f"lsd_{path.stem}"
-        if out.exists():
-            raise ValueError(f"{out}: exists; choose another --out (nothing is overwritten)")
-        if args.out and not out.absolute().parent.is_dir():
-            raise ValueError(f"--out {args.out}: its folder {out.absolute().parent} does not exist")
+        out = paths.new_out_dir(args.out, paths.OUT / f"lsd_{path.stem}")
         df, raw = csvinput.read(path)
         results = analyse(df, path, args.group, args.response, args.summary, args.n, args.alpha,
                           args.protected)

@@ -29,7 +29,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "lib"))
 
 import pandas as pd           # noqa: E402
 
-from paddydem import paths, records    # noqa: E402
+from paddydem import calibration, paths, records    # noqa: E402
 
 #: stage group -> pattern of the sub-study's stage name (after "<study>_" or "calib_<profile>_")
 GROUPS = {"pb": r"pb", "shear": r"shear_(f|v\d+|check|c\d+v\d+|check_c\d+|jd|check_j\d+)",
@@ -101,10 +101,9 @@ def shared_prefixes(meta):
         return meta["shared_prefixes"]
     base = f"calib_{meta['profile']}"
     profiles = json.loads((paths.DATA / "calibration" / "profiles.json").read_text())
-    lift = meta.get("lift_speed_m_s")
     default = profiles.get(meta["profile"], {}).get("repose", {}).get("lift_speed")
-    protocol = "" if lift is None or lift == default else f"_lift{lift:g}".replace(".", "p")
-    return {"pb": base + protocol, "shear": base}
+    return {"pb": base + calibration.lift_protocol(meta.get("lift_speed_m_s"), default),
+            "shear": base}
 
 
 def freeze(out_root, study, dest):

@@ -1215,7 +1215,7 @@ def read_targets(args):
         shear_t, shear_source = None, None          # --skip-shear, a file without shear
     if shear_t is not None:
         names = [stress_suffix(x) for x in shear_t]
-        clash = [x for x in shear_t if names.count(stress_suffix(x)) > 1]
+        clash = [x for x, name in zip(shear_t, names) if names.count(name) > 1]
         if clash:
             raise ValueError(f"shear targets at {clash[0]:.12g} and {clash[1]:.12g} Pa: normal stresses "
                              "must differ in their first 6 digits (a run is named by its stress in kPa)")
@@ -1316,7 +1316,7 @@ def main(argv=None):
     # screening (shared by the target angles of one protocol) and its study get their own names;
     # the shear stage does not use the heap and stays shared
     shared = f"calib_{args.profile}"
-    protocol = ""
+    protocol = calibration.lift_protocol(args.lift_speed, base["lift_speed"])
     if args.lift_speed is not None:
         lift = parameters.scene_params("repose")["lift_speed"]
         bad = lift.check(args.lift_speed)
@@ -1324,8 +1324,6 @@ def main(argv=None):
             print(f"error: --lift-speed {args.lift_speed:g} m/s: {bad} "
                   f"(lib/paddydem/specs/repose.py)", file=sys.stderr)
             return 2
-        if args.lift_speed != base["lift_speed"]:
-            protocol = f"_lift{args.lift_speed:g}".replace(".", "p")
         base["lift_speed"] = args.lift_speed
     # shear targets other than the repository's get their own study and shared shear stage
     # names: two soils calibrated in one output root must not rewrite each other's tables

@@ -299,6 +299,18 @@ def parse_shear_targets(text):
     return check_shear_targets(out)
 
 
+def lift_protocol(lift_speed, profile_lift_speed):
+    """The end of a calibration's study and screening names for its heap protocol: ``''`` at
+    the profile's lifting speed [m/s] (or none given), else ``'_lift<v>'``.
+
+    >>> lift_protocol(0.025, 0.05), lift_protocol(0.05, 0.05)
+    ('_lift0p025', '')
+    """
+    if lift_speed is None or lift_speed == profile_lift_speed:
+        return ""
+    return f"_lift{lift_speed:g}".replace(".", "p")
+
+
 #: the repository's targets (a study may give its own file, ``--targets``)
 TARGETS_FILE = paths.TARGETS / "calibration_targets.json"
 

@@ -35,6 +35,7 @@ import math
 import re
 import string
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pandas as pd
@@ -500,13 +501,12 @@ def analyse(data, factors, responses, model="quadratic", terms=None, reduce=True
             for row in opt["solutions"]:
                 row[names[sym]] = levels[0] if row[sym] < 0 else levels[1]
     for r in responses:
-        d = original[symbols + [r.name] + ([BLOCK] if block else [])].dropna()
-        t = by_transform.get(r.name)
-        X = rsm._model_matrix(d, fits[r.name].terms, symbols, key,
-                              rsm._block_levels(d[BLOCK]) if block else ())
-        bc = tfm.box_cox(X.to_numpy(), d[r.name].to_numpy(), k=t.k if t else 0.0)
+        # the kept model's own matrix (its runs, blocks included), on the untransformed values
+        X = fits[r.name].model_matrix
+        t = by_transform.get(r.name) or tfm.Transform(r.name)
+        bc = tfm.box_cox(X.to_numpy(), original.loc[X.index, r.name].to_numpy(), k=t.k)
         if bc is not None:
-            bc["current"] = (t.kind if t.kind != "power" else f"power:lambda={t.lam:g}") if t else "none"
+            bc.update(current=t.spec, current_lambda=t.box_cox_lambda)
         summary["responses"][r.name]["box_cox"] = bc
     for r in responses:
         fs = screens[r.name]
@@ -667,19 +667,6 @@ def report_markdown(summary, fits, factors):
     return "\n".join(L) + "\n"
 
 
-class _Drawn:
-    """A fit's predictions in its response's own units (``transform``: the summary's record of
-    a transform, or None)."""
-    def __init__(self, fit, transform):
-        self.fit = fit
-        self.tr = None if not transform else tfm.Transform(
-            "", transform["kind"], transform["lambda"], transform["k"])
-
-    def predict(self, X):
-        y = self.fit.predict(X)
-        return y if self.tr is None else self.tr.inverse(y)
-
-
 def write_outputs(dest, summary, fits, factors):
     """Write one analysis into the folder ``dest`` (which appears whole or not at all and is
     never overwritten: :func:`paddydem.records.new_dir_whole`). Files:
@@ -755,7 +742,7 @@ def write_outputs(dest, summary, fits, factors):
         at = summary.get("optimum", {}).get("coded", {})
         fixed = {i: (1.0 if at.get(f.symbol, -1.0) > 0 else -1.0)
                  for i, f in enumerate(factors) if f.name in levels}
-        shown = {name: _Drawn(fit, summary["responses"][name].get("transform")) for name, fit in fits.items()}
+        shown = {name: SimpleNamespace(predict=rsmstudy.own_units(fit)) for name, fit in fits.items()}
         if 2 <= len(factors) - len(fixed) <= 4:
             held = ", ".join(f"{factors[i].name} = {levels[factors[i].name][0 if v < 0 else 1]}"
                              for i, v in fixed.items())

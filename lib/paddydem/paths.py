@@ -30,6 +30,18 @@ def out(*parts):
     return p
 
 
+def new_out_dir(given, default):
+    """The output folder of a one-off analysis: ``given`` (the ``--out`` option, or None) or
+    ``default``. Raises ValueError if it exists (nothing is overwritten) or if a given one's
+    folder does not (a mistyped path is not made silently)."""
+    out = Path(given) if given else Path(default)
+    if out.exists():
+        raise ValueError(f"{out}: exists; choose another --out (nothing is overwritten)")
+    if given and not out.absolute().parent.is_dir():
+        raise ValueError(f"--out {given}: its folder {out.absolute().parent} does not exist")
+    return out
+
+
 def study_dir(study):
     """``out/<study>/`` for a named study (created)."""
     p = OUT / study

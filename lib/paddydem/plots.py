@@ -111,16 +111,13 @@ def box_cox_figure(bc, path, title="Box-Cox plot"):
     ln(residual SS) against lambda, the 95 % interval's bounds (dashed), the best lambda (red)
     and the current one (green). Returns the path."""
     import numpy as np
-    from paddydem import transforms
     fig, axes = figure(width=4.5, height=3.2)
     ax = axes[0, 0]
     ax.plot(bc["lambda"], bc["ln_ss"], color=COLOURS["sim"])
     for x in (bc["ci_low"], bc["ci_high"]):
         ax.axvline(x, color=COLOURS["grey"], ls="--", lw=1)
     ax.axvline(bc["best"], color="#c0392b", lw=1, label=f"best {bc['best']:.2f}")
-    current = dict({v: k for k, v in transforms.STANDARD.items()}, log10=0.0).get(bc.get("current", "none"))
-    if current is None and str(bc.get("current", "")).startswith("power:lambda="):
-        current = float(bc["current"].split("=")[1])
+    current = bc.get("current_lambda")
     if current is not None:
         ax.axvline(current, color=COLOURS["fit"], lw=1, label=f"current {current:g}")
     lo, hi = np.min(bc["ln_ss"]), np.percentile(bc["ln_ss"], 90)

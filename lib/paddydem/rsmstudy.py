@@ -196,8 +196,10 @@ def analyse(data, factors, responses, alpha_out=0.1, hierarchical=True, n_starts
         reduced = (rsm.backward_eliminate(d, r.name, terms=start, alpha_out=alpha_out,
                                           hierarchical=hierarchical, symbols=symbols, block=block)
                    if reduce else full)
-        # the model the reduction started from, kept with the result (Pareto chart, report)
+        # the model the reduction started from, kept with the result (Pareto chart, report),
+        # and the transform its response was fitted in (own_units)
         reduced.starting = full
+        reduced.transform = tr if tr is not None and tr.kind != "none" else None
         fits[r.name] = reduced
         effects = {}
         ref = (reference or {}).get(r.name, {})
@@ -236,13 +238,8 @@ def analyse(data, factors, responses, alpha_out=0.1, hierarchical=True, n_starts
         goals.append(desirability.Goal(r.name, r.goal, obs["min"] if r.low is None else r.low,
                                        obs["max"] if r.high is None else r.high, target=r.target,
                                        importance=r.importance))
-    def back(name, f):
-        tr = transforms.get(name)
-        if tr is None or tr.kind == "none":
-            return f.predict
-        return lambda X: tr.inverse(f.predict(X))
     if goals:
-        predictors = {name: back(name, f) for name, f in fits.items()}
+        predictors = {name: own_units(f) for name, f in fits.items()}
         cat = [i for i, sym in enumerate(symbols) if sym in set(categorical)]
         found = []
         for levels in itertools.product((-1.0, 1.0), repeat=len(cat)):
@@ -269,22 +266,31 @@ def analyse(data, factors, responses, alpha_out=0.1, hierarchical=True, n_starts
         # Design-Expert's point prediction at the selected solution: the 95 % CI of the mean
         # and the PI of one new run per response (what a confirmation run is judged against)
         x0 = [best.coded[sym] for sym in symbols]
-        summary["optimum"]["intervals"] = {name: _interval(f, x0, transforms.get(name))
-                                           for name, f in fits.items()}
+        summary["optimum"]["intervals"] = {name: _interval(f, x0) for name, f in fits.items()}
         notes = optimum_notes(fits, goals, float(best.D))
         if notes:
             summary["optimum"]["notes"] = notes
     return summary, fits
 
 
-def _interval(fit, x0, tr=None):
+def own_units(fit):
+    """``fit.predict`` in its response's own units: through the inverse of the transform the
+    response was fitted in (``fit.transform``, set by :func:`analyse`), else as it is."""
+    tr = getattr(fit, "transform", None)
+    if tr is None:
+        return fit.predict
+    return lambda X: tr.inverse(fit.predict(X))
+
+
+def _interval(fit, x0):
     """The point prediction at coded ``x0`` (``RSMFit.confirmation``, one new run): predicted,
-    its 95 % CI and PI [response unit], read back through a transform ``tr`` (endpoints in
+    its 95 % CI and PI [response unit], read back through the fit's transform (endpoints in
     order; ``se_*`` stay in the fitted units)."""
     c = {k: float(v) for k, v in fit.confirmation(x0, n=1).items()
          if k in ("predicted", "se_mean", "se_pred", "ci_low", "ci_high", "pi_low", "pi_high",
                   "df", "level")}
-    if tr is not None and tr.kind != "none":
+    tr = getattr(fit, "transform", None)
+    if tr is not None:
         for lo, hi in (("ci_low", "ci_high"), ("pi_low", "pi_high")):
             a, b = float(tr.inverse(c[lo], edge=True)), float(tr.inverse(c[hi], edge=True))
             c[lo], c[hi] = (a, b) if tr.increasing else (b, a)

@@ -101,6 +101,18 @@ class Transform:
         return z - self.k
 
     @property
+    def spec(self):
+        """The KIND part of its ``--transform`` spec: ``ln``, ``power:lambda=0.5`` (the names of
+        :data:`STANDARD`)."""
+        return f"power:lambda={self.lam:g}" if self.kind == "power" else self.kind
+
+    @property
+    def box_cox_lambda(self):
+        """The Box-Cox lambda it stands for (ln and log10 both 0)."""
+        return {"none": 1.0, "sqrt": 0.5, "ln": 0.0, "log10": 0.0, "inverse": -1.0,
+                "inverse_sqrt": -0.5}.get(self.kind, self.lam)
+
+    @property
     def increasing(self):
         """Whether y' rises with y (the inverse kinds and negative powers reverse an interval)."""
         return not (self.kind in ("inverse", "inverse_sqrt") or (self.kind == "power" and self.lam < 0))
