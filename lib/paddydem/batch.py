@@ -75,17 +75,28 @@ def changed_params(record, row, scene=None, given=None):
     >>> rec["results"]["eff.length"] = 0.6          # the record knows no stubble_areal: ran at 0
     >>> changed_params(rec, dict(row, stubble_areal=1), "tillage", {"profile", "seed"})
     {'stubble_areal': (0, 1)}
+
+    A preset is compared by the value the run ran at, whether its table gave it or the profile
+    did: a run whose table set ``length`` to the smoke preset's 0.6 is the same run as one that
+    left it to the profile.
+
+    >>> rec = {"params": {"profile": "smoke", "length": 0.6, "seed": 1},   # set by its table
+    ...        "results": {"eff.length": 0.6}}
+    >>> changed_params(rec, row, "tillage", {"profile", "seed"})
+    {}
     """
     got = record.get("params") or {}
+    # presets are compared below by their effective values, not by the raw column
+    preset_now = parameters.presets(scene, row, given) if scene is not None else {}
     diff = {k: (got[k], v) for k, v in row.items()
-            if k != "description" and k in got and not _same(got[k], v)}
+            if k != "description" and k in got and k not in preset_now and not _same(got[k], v)}
     if scene is not None:
         defaults = parameters.defaults(scene)
         for k, v in row.items():
             if k not in got and k in defaults and not _same(defaults[k], v):
                 diff[k] = (defaults[k], v)
         res = record.get("results") or {}
-        for k, v in parameters.presets(scene, row, given).items():
+        for k, v in preset_now.items():
             was = res.get(f"eff.{k}", got.get(k))
             if k not in diff and was is not None and not _same(was, v):
                 diff[k] = (was, v)
