@@ -64,15 +64,17 @@ def changed_params(record, row, scene=None, given=None):
     this a study resumed after a profile changed its presets (e.g. the time step) would mix runs
     of both.
 
-    >>> rec = {"params": {"profile": "smoke", "length": 1.5, "seed": 1},   # length: its default
-    ...        "results": {"eff.length": 0.6}}                              # ... the smoke preset
+    >>> from paddydem.specs import tillage as spec
     >>> row = dict(parameters.defaults("tillage"), profile="smoke", seed=1)
+    >>> ran = {f"eff.{k}": v for k, v in spec.PROFILES["smoke"].items()}   # what the scene records
+    >>> rec = {"params": dict(row), "results": dict(ran)}   # length 1.5: its default, ran at 0.6
     >>> changed_params(rec, row, "tillage", {"profile", "seed"})
     {}
     >>> rec["results"]["eff.length"] = 1.0          # made when the smoke bin was 1.0 m
     >>> changed_params(rec, row, "tillage", {"profile", "seed"})
     {'length': (1.0, 0.6)}
-    >>> rec["results"]["eff.length"] = 0.6          # the record knows no stubble_areal: ran at 0
+    >>> rec["results"]["eff.length"] = 0.6
+    >>> del rec["params"]["stubble_areal"]          # the record knows no stubble_areal: ran at 0
     >>> changed_params(rec, dict(row, stubble_areal=1), "tillage", {"profile", "seed"})
     {'stubble_areal': (0, 1)}
 
@@ -80,10 +82,19 @@ def changed_params(record, row, scene=None, given=None):
     did: a run whose table set ``length`` to the smoke preset's 0.6 is the same run as one that
     left it to the profile.
 
-    >>> rec = {"params": {"profile": "smoke", "length": 0.6, "seed": 1},   # set by its table
-    ...        "results": {"eff.length": 0.6}}
+    >>> rec = {"params": dict(row, length=0.6), "results": dict(ran)}     # set by its table
     >>> changed_params(rec, row, "tillage", {"profile", "seed"})
     {}
+
+    A profile that gains a preset of a parameter its old runs did not know (they ran at its
+    default) does not count them as done:
+
+    >>> old = {"params": dict(row), "results": dict(ran)}
+    >>> del old["params"]["stubble_areal"]
+    >>> spec.PROFILES["smoke"]["stubble_areal"] = 1
+    >>> changed_params(old, row, "tillage", {"profile", "seed"})
+    {'stubble_areal': (0, 1)}
+    >>> del spec.PROFILES["smoke"]["stubble_areal"]
     """
     got = record.get("params") or {}
     # presets are compared below by their effective values, not by the raw column
@@ -97,7 +108,8 @@ def changed_params(record, row, scene=None, given=None):
                 diff[k] = (defaults[k], v)
         res = record.get("results") or {}
         for k, v in preset_now.items():
-            was = res.get(f"eff.{k}", got.get(k))
+            # a record that knows neither the preset nor the parameter ran at its default
+            was = res.get(f"eff.{k}", got.get(k, defaults.get(k)))
             if k not in diff and was is not None and not _same(was, v):
                 diff[k] = (was, v)
     return diff
