@@ -973,17 +973,22 @@ def _fmt_num(v, digits):
 
 def anova_table_markdown(fit, digits=4):
     """The ANOVA table (plus fit statistics) as a Markdown string, Design-Expert layout:
-    Source | Sum of Squares | df | Mean Square | F-value | p-value; p < 0.0001 printed as such."""
+    Source | Sum of Squares | df | Mean Square | F-value | p-value | and Design-Expert's last
+    column, which reads the Model and the Lack of Fit rows only (``significant`` at p < 0.05,
+    else ``not significant``); p < 0.0001 printed as such."""
     unit = fit.response
     lines = [f"ANOVA for {unit} (Type III partial sums of squares)", "",
-             "| Source | Sum of Squares | df | Mean Square | F-value | p-value |",
-             "|---|---:|---:|---:|---:|---:|"]
+             "| Source | Sum of Squares | df | Mean Square | F-value | p-value | |",
+             "|---|---:|---:|---:|---:|---:|---|"]
     for name, r in fit.anova.iterrows():
         label = term_label(name) if name not in ANOVA_SPECIAL_ROWS else name
         df = "" if math.isnan(r["df"]) else str(int(round(r["df"])))
+        verdict = ""
+        if name in ("Model", "Lack of Fit") and not math.isnan(r["p"]):
+            verdict = "significant" if r["p"] < 0.05 else "not significant"
         lines.append(f"| {label} | {_fmt_num(r['sum_sq'], digits)} | {df} | "
                      f"{_fmt_num(r['mean_sq'], digits)} | {_fmt_num(r['F'], digits)} | "
-                     f"{_fmt_p(r['p'])} |")
+                     f"{_fmt_p(r['p'])} | {verdict} |")
     s = fit.stats
     lines += ["", f"Std. Dev. {_fmt_num(s['std_dev'], digits)}; Mean {_fmt_num(s['mean'], digits)};"
               f" C.V. % {_fmt_num(s['CV_pct'], digits)}; R² {s['R2']:.4f}; adjusted R² "

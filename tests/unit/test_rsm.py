@@ -243,6 +243,18 @@ def test_equation_and_markdown(bbd):
     for row in ("| Model |", "| A^2 |", "| Lack of Fit |", "| Pure Error |", "| Cor Total |"):
         assert row in md
     assert "< 0.0001" in md
+    # Design-Expert's verdicts (both significant here: the fixture's centre points agree closely)
+    model = next(line for line in md.splitlines() if line.startswith("| Model |"))
+    lof = next(line for line in md.splitlines() if line.startswith("| Lack of Fit |"))
+    assert model.endswith("| < 0.0001 | significant |") and lof.endswith("| 0.0012 | significant |")
+    # centre points that scatter by +-1: the lack of fit is no longer told from pure error
+    centre = (bbd[["A", "B", "C"]] == 0).all(axis=1).to_numpy()
+    noisy = bbd.copy()
+    noisy.loc[centre, "PC"] += np.resize([-1.0, 1.0, 0.0], centre.sum())
+    g = rsm.fit(noisy, "PC", terms=["A", "B", "C", "AC", "BC", "A2"])
+    lof_g = next(line for line in rsm.anova_table_markdown(g).splitlines() if line.startswith("| Lack of Fit |"))
+    assert g.anova.loc["Lack of Fit", "p"] >= 0.05 and lof_g.endswith("| not significant |")
+    assert all(line.endswith("|  |") for line in md.splitlines() if line.startswith(("| A |", "| Residual")))
 
 
 def _backward_data(seed=1):
