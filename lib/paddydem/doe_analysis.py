@@ -300,6 +300,12 @@ def load_runs(path, factor_specs, response_specs, coded=False, block=None):
                              f"but --coded reads coded levels (at least one run within -1..+1 "
                              f"and none beyond +-{MAX_CODED:g}): leave out --coded for columns "
                              "in natural units")
+        if coded and (c.min() >= 0 or c.max() <= 0):
+            # a natural column that happens to lie within +-1 (v 0.6..1.2 m/s): every design
+            # codes its levels about a centre 0, so a coded column has runs on both sides
+            raise ValueError(f"{path}: column '{spec['name']}' runs {x.min():g}..{x.max():g}, "
+                             "all on one side of 0, but --coded reads coded levels (low -1, "
+                             "high +1, centre 0): leave out --coded for columns in natural units")
         if not coded and (n_out == len(c) or np.max(np.abs(c)) > MAX_CODED):
             # LOW:HIGH of another column (swapped factors) or in other units: every run far
             # outside; a design's own points lie within [-1, 1] or at a composite's axial

@@ -489,6 +489,14 @@ def test_input_the_fit_would_misread_is_said(tmp_path, capsys):
     rc, _, err = _run([csv, "--coded", "--factor", "time", "--factor", "temp", "--response", "y",
                        "--out", tmp_path / "c"], capsys)
     assert rc == 2 and "but --coded reads coded levels" in err and not (tmp_path / "c").exists()
+    # a natural column that happens to lie partly within +-1 (v 0.6 .. 1.2 m/s of Table 5)
+    t6 = paperdata.load_table("table06_power").rename(columns={"A": "Ln", "B": "w", "C": "v"})
+    v_csv = tmp_path / "v_natural.csv"
+    t6.assign(v=0.9 + 0.3 * t6["v"]).to_csv(v_csv, index=False)
+    rc, _, err = _run([v_csv, "--coded", "--factor", "Ln", "--factor", "w", "--factor", "v",
+                       "--response", "PC_kW", "--out", tmp_path / "v"], capsys)
+    assert rc == 2 and "column 'v' runs 0.6..1.2, all on one side of 0" in err, err
+    assert str(v_csv) in err and not (tmp_path / "v").exists()
     rc, _, err = _run([csv, "--factor", "time", "--factor", "temp", "--response", "y",
                        "--out", tmp_path / "r"], capsys)
     assert rc == 0 and "time, temp: more than 3 levels and no LOW:HIGH" in err
