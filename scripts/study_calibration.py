@@ -967,9 +967,8 @@ def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target,
        repeat up to ``joint_rounds`` times, until both tests are met in one round.
 
     Returns like ``coupling_rounds``: {"angle", "shear_check", "coupling_rounds", "loops", "rule",
-    "score"}: the end state is the round (or the first loop's state) that misses the fewest of
-    the two tests, and of those the one with the smallest ``joint.joint_score``
-    (``joint.end_rank``). ``summary["coupling"]``: the design, each round with its fits and
+    "score"}: the end state is the round (or the first loop's state) with the smallest
+    ``joint.joint_score``. ``summary["coupling"]``: the design, each round with its fits and
     predictions, ``model_at_end`` (the angle's plane over every heap, read there) and
     ``pooled_rounds`` (``joint.pooled_rounds``: the rounds' heaps and checks as one point)."""
     from paddydem import joint
@@ -1089,8 +1088,7 @@ def joint_rounds(study, prof, sm, shear_base, check, full, best, report, target,
         loops.append(entry)
         log(f"joint {c}: angle {stat['mean']:.2f} +- {stat['ci95']:.2f} deg ({err:+.2f} %), "
             f"shear err {np.round(chk['err_pct'], 2)} % (score {score:.2f}; <= 1 meets both)")
-        if (joint.end_rank(err, chk["err_pct"], tol_a, tol_s)
-                < joint.end_rank(end["angle"]["error_pct"], end["shear_check"]["err_pct"], tol_a, tol_s)):
+        if score < end["score"]:
             end = {"angle": ang, "shear_check": chk, "score": score}
         save_summary()
         x_prev = x

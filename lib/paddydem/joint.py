@@ -20,7 +20,7 @@ import numpy as np
 from paddydem import designs, heap
 
 __all__ = ["corner_points", "LocalLinear", "fit_local_linear", "ShearLocal", "solve_joint",
-           "joint_score", "end_rank", "pooled_rounds"]
+           "joint_score", "pooled_rounds"]
 
 
 def corner_points(centre, half_steps):
@@ -235,22 +235,6 @@ def joint_score(angle_err_pct, shear_err_pct, angle_tol_pct, shear_tol_pct):
     """
     return max(abs(angle_err_pct) / angle_tol_pct,
                max(abs(e) for e in shear_err_pct) / shear_tol_pct)
-
-
-def end_rank(angle_err_pct, shear_err_pct, angle_tol_pct, shear_tol_pct):
-    """How a round ranks as the end state of a joint calibration, lower is better: (tests
-    missed, :func:`joint_score`). A round that meets one test beats one that meets none, even
-    at a larger worst error: with a target angle the heaps cannot reach, the max of the scaled
-    errors alone would give up a met shear for an angle a little less far off.
-
-    >>> met_shear = end_rank(4.0, [1.0, -2.0, 0.5], 0.5, 3.0)     # angle 8x its tolerance off
-    >>> met_neither = end_rank(3.0, [4.0, -2.0, 0.5], 0.5, 3.0)   # 6x off, the shear missed
-    >>> met_shear < met_neither, met_shear[0], met_neither[0]
-    (True, 1, 2)
-    """
-    missed = int(abs(angle_err_pct) > angle_tol_pct) + int(
-        max(abs(e) for e in shear_err_pct) > shear_tol_pct)
-    return missed, joint_score(angle_err_pct, shear_err_pct, angle_tol_pct, shear_tol_pct)
 
 
 def solve_joint(angle_model, shear_model, target_angle, target_taus, angle_tol_pct,
