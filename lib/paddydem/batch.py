@@ -62,7 +62,10 @@ def changed_params(record, row, scene=None, given=None):
     (``parameters.presets``): the record's ``eff.<name>`` result, or for a record from before
     that name was a preset its recorded parameter, against what the profile gives now. Without
     this a study resumed after a profile changed its presets (e.g. the time step) would mix runs
-    of both.
+    of both. ``given`` None: every column of ``row`` counts as set by its table (a preset is
+    then compared by the row's value). An ``eff.<name>`` of a parameter the profile no longer
+    presets is compared with the row's value too. A record with no ``eff.*`` at all (from
+    before presets were recorded) is judged by its raw parameters: it errs towards stale.
 
     >>> from paddydem.specs import tillage as spec
     >>> row = dict(parameters.defaults("tillage"), profile="smoke", seed=1)
@@ -89,14 +92,26 @@ def changed_params(record, row, scene=None, given=None):
     A profile that gains a preset of a parameter its old runs did not know (they ran at its
     default) does not count them as done:
 
+    >>> from unittest import mock
     >>> old = {"params": dict(row), "results": dict(ran)}
     >>> del old["params"]["stubble_areal"]
-    >>> spec.PROFILES["smoke"]["stubble_areal"] = 1
-    >>> changed_params(old, row, "tillage", {"profile", "seed"})
+    >>> with mock.patch.dict(spec.PROFILES["smoke"], stubble_areal=1):
+    ...     changed_params(old, row, "tillage", {"profile", "seed"})
     {'stubble_areal': (0, 1)}
-    >>> del spec.PROFILES["smoke"]["stubble_areal"]
+
+    ... and one that drops a preset does not either (here the smoke bin's 0.6 m ``length``):
+
+    >>> with mock.patch.dict(spec.PROFILES["smoke"]):
+    ...     del spec.PROFILES["smoke"]["length"]
+    ...     changed_params(old, dict(row, stubble_areal=0), "tillage", {"profile", "seed"})
+    {'length': (0.6, 1.5)}
+    >>> as_run = dict(row, **spec.PROFILES["smoke"], stubble_areal=0)   # every column given
+    >>> changed_params(old, as_run, "tillage"), changed_params(old, dict(as_run, length=1.0), "tillage")
+    ({}, {'length': (0.6, 1.0)})
     """
     got = record.get("params") or {}
+    if scene is not None and given is None:
+        given = set(row)
     # presets are compared below by their effective values, not by the raw column
     preset_now = parameters.presets(scene, row, given) if scene is not None else {}
     diff = {k: (got[k], v) for k, v in row.items()
@@ -112,6 +127,11 @@ def changed_params(record, row, scene=None, given=None):
             was = res.get(f"eff.{k}", got.get(k, defaults.get(k)))
             if k not in diff and was is not None and not _same(was, v):
                 diff[k] = (was, v)
+        for key, was in res.items():
+            k = key[4:] if key.startswith("eff.") else None
+            # a preset the profile has dropped: the run ran at it, the row now gives its own
+            if k and k not in preset_now and k in row and k not in diff and not _same(was, row[k]):
+                diff[k] = (was, row[k])
     return diff
 
 

@@ -102,23 +102,28 @@ def test_plan_finds_runs_made_with_another_profile_preset(tmp_path, capsys):
     assert unchanged
 
 
-def test_plan_counts_runs_whose_table_gave_the_profiles_own_presets(tmp_path, capsys):
+@pytest.mark.parametrize("table, done", [
+    ("stubble_areal_2026-12-24/areal.table", (5, 1)),           # its five lines: run05-08, run13
+    ("stubble_areal_centre_2026-12-25/design.table", (5, 5))])  # the whole study's 17
+def test_plan_counts_runs_whose_table_gave_the_profiles_own_presets(tmp_path, capsys, table, done):
     """The runs at stubble_areal 1 of 2026-12-24 were made from a table that gave three of the
     standard profile's presets as columns (clump_dt_scale 1.0, straw_density_scale 4,
     stubble_wedge_time 0.02); those of 2026-12-25 left them to the profile. Both ran the same
-    scene (run05 of both reads the same power to the bit), so a study resumed on both counts
-    all nine as done (before 2026-12-25 b the first five were called stale)."""
+    scene (run05 of both reads the same power to the bit), so each folder's five records count
+    as done under either folder's table (before 2026-12-25 b the 2026-12-24 runs were called
+    stale under the study's own table)."""
     import shutil
     til = paths.DATA / "tillage"
-    table = til / "stubble_areal_centre_2026-12-25" / "design.table"
-    runs = tmp_path / "s" / "runs"
-    for name in ("stubble_areal_2026-12-24", "stubble_areal_centre_2026-12-25"):
+    table = til / table
+    for name, n_done in zip(("stubble_areal_2026-12-24", "stubble_areal_centre_2026-12-25"), done):
+        runs = tmp_path / name / "runs"
         for rec in (til / name / "runs").glob("*/record.json"):
-            (runs / rec.parent.name).mkdir(parents=True, exist_ok=True)
+            (runs / rec.parent.name).mkdir(parents=True)
             shutil.copy(rec, runs / rec.parent.name / "record.json")
-    rc = batch.main(["tillage", str(table), "--study", "s", "--out", str(tmp_path), "--plan"])
-    text = capsys.readouterr().out
-    assert rc == 0 and "17 runs in design.table; 9 done, 8 to run" in text, text
+        rc = batch.main(["tillage", str(table), "--study", name, "--out", str(tmp_path), "--plan"])
+        text = capsys.readouterr().out
+        n = len(tables.validate(table, "tillage"))
+        assert rc == 0 and f"{n} runs in {table.name}; {n_done} done, {n - n_done} to run" in text, (name, text)
 
 
 def test_the_heaps_relative_cost_follows_their_steps():
