@@ -260,7 +260,7 @@ def load_runs(path, factor_specs, response_specs, coded=False, block=None):
                          f"factor, a response or another factor's symbol ({', '.join(symbols)} "
                          "in the order given) once blanks are '_': rename the column(s)")
     data = pd.DataFrame(index=df.index)
-    factors, outside, from_data, categorical = [], {}, [], {}
+    factors, outside, from_data, categorical, short_coded = [], {}, [], {}, []
     for spec, sym, fname in zip(factor_specs, symbols, fnames):
         if spec.get("categorical"):
             # two levels coded -1 / +1: every model then reads it as a numeric factor without
@@ -305,7 +305,10 @@ def load_runs(path, factor_specs, response_specs, coded=False, block=None):
             # codes its levels about a centre 0, so a coded column has runs on both sides
             raise ValueError(f"{path}: column '{spec['name']}' runs {x.min():g}..{x.max():g}, "
                              "all on one side of 0, but --coded reads coded levels (low -1, "
-                             "high +1, centre 0): leave out --coded for columns in natural units")
+                             "high +1, centre 0): leave out --coded for columns in natural units "
+                             f"(a coded part of a design: give it as '{spec['name']}:-1:1')")
+        if coded and np.max(np.abs(c)) < 1 - 1e-9:
+            short_coded.append(f"{spec['name']} ({x.min():g}..{x.max():g})")
         if not coded and (n_out == len(c) or np.max(np.abs(c)) > MAX_CODED):
             # LOW:HIGH of another column (swapped factors) or in other units: every run far
             # outside; a design's own points lie within [-1, 1] or at a composite's axial
@@ -340,6 +343,11 @@ def load_runs(path, factor_specs, response_specs, coded=False, block=None):
         if ro.notna().all() and sorted(ro.astype(float)) == list(range(1, len(df) + 1)):
             data["run_order"] = ro.astype(int)
     notes = []
+    if short_coded:
+        # natural units centred on 0 within +-1 (Ln -0.04 .. 0.04 m) pass the checks above
+        notes.append(f"{path}: under --coded, {', '.join(short_coded)} never reach(es) -1 or +1: "
+                     "coded levels of a design do; if the column holds natural units, leave out "
+                     "--coded")
     if from_data:
         levels = {f.description: set(np.round(data[f.symbol], 6)) for f in factors
                   if f.description in from_data}

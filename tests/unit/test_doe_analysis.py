@@ -497,6 +497,17 @@ def test_input_the_fit_would_misread_is_said(tmp_path, capsys):
                        "--response", "PC_kW", "--out", tmp_path / "v"], capsys)
     assert rc == 2 and "column 'v' runs 0.6..1.2, all on one side of 0" in err, err
     assert str(v_csv) in err and not (tmp_path / "v").exists()
+    # ... and one centred on 0 within +-1 (Ln in m, -0.04 .. +0.04) is run, with a warning
+    ln_csv = tmp_path / "ln_natural.csv"
+    t6.assign(Ln=0.04 * t6["Ln"]).to_csv(ln_csv, index=False)
+    rc, _, err = _run([ln_csv, "--coded", "--factor", "Ln", "--factor", "w", "--factor", "v",
+                       "--response", "PC_kW", "--out", tmp_path / "ln"], capsys)
+    assert rc == 0 and "under --coded, Ln (-0.04..0.04) never reach(es) -1 or +1" in err, err
+    assert "never reach" in (tmp_path / "ln" / "report.md").read_text()
+    t6.to_csv(tmp_path / "t6.csv", index=False)               # truly coded: no warning
+    rc, _, err = _run([tmp_path / "t6.csv", "--coded", "--factor", "Ln", "--factor", "w",
+                       "--factor", "v", "--response", "PC_kW", "--out", tmp_path / "t6"], capsys)
+    assert rc == 0 and "never reach" not in err
     rc, _, err = _run([csv, "--factor", "time", "--factor", "temp", "--response", "y",
                        "--out", tmp_path / "r"], capsys)
     assert rc == 0 and "time, temp: more than 3 levels and no LOW:HIGH" in err
