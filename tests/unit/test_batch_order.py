@@ -85,10 +85,19 @@ def _plan_on_frozen(tmp_path, capsys, name):
 
 def test_plan_writes_nothing_and_forecasts(tmp_path, capsys):
     """The study of today's standard profile: 6 runs done, the rest forecast."""
-    rc, text, unchanged = _plan_on_frozen(tmp_path, capsys, "wedge_study_2026-12-21")
+    rc, text, unchanged = _plan_on_frozen(tmp_path, capsys, "areal_study_2026-12-25")
     assert rc == 0 and "17 runs in design.table; 6 done, 11 to run" in text
-    # run01 generated the study's first packing (packing_generated): left out of the basis
-    assert "forecast:" in text and "min on 2 job(s) (from 5 finished run(s)" in text
+    # run05 (made on 2026-12-24) generated the packing (packing_generated) and run06 waited for
+    # it (packing_wait_s): both left out of the forecast's basis
+    assert "forecast:" in text and "min on 2 job(s) (from 4 finished run(s)" in text
+    assert unchanged
+
+
+def test_plan_finds_the_runs_before_the_profile_preset_the_seeds_stubble_density(tmp_path, capsys):
+    """The sixth run's records (2026-12-21) know no stubble_areal: they ran at its default 0,
+    and the standard profile presets 1 since 2026-12-25 b, so none of them counts as done."""
+    rc, text, unchanged = _plan_on_frozen(tmp_path, capsys, "wedge_study_2026-12-21")
+    assert rc == 0 and "0 done, 17 to run (6 of them finished with other parameters" in text
     assert unchanged
 
 

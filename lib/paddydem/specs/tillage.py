@@ -53,10 +53,12 @@ RPM = 2 * 3.141592653589793 / 60.0
 
 PROFILES = {
     # clump_dt_scale 1.0 with straw_density_scale 4 and the wedge rule since 2026-12-21 g
-    # (data/tillage/wedge_study_2026-12-21/: the same PC effects at 1.9x less work; before: 0.5)
+    # (data/tillage/wedge_study_2026-12-21/: the same PC effects at 1.9x less work; before: 0.5);
+    # stubble_areal 1 since 2026-12-25 b: the seed's 12 stubbles per m2, not the slice's one
+    # row at 0.278 m hills, 24 per m2 (data/tillage/areal_study_2026-12-25/)
     "standard": {"length": 1.5, "zone_start": 0.4, "straw_start": 0.2, "straw_length": 0.9,
                  "straw_load_fraction": 0.1, "clump_dt_scale": 1.0, "straw_density_scale": 4.0,
-                 "stubble_wedge_time": 0.02, "entry_wall": 1,
+                 "stubble_wedge_time": 0.02, "stubble_areal": 1, "entry_wall": 1,
                  "window_start_x": 0.4, "front_depth": 0.13},
     "smoke": {"n_shafts": 1, "length": 0.6, "width": 0.15, "straw_load_fraction": 0.0,
               "stubble": 0, "frame": 0, "snapshots": 0},
@@ -205,7 +207,8 @@ PARAMS = [
           "seed 001 §2.2 (36 per 3 m2)", kind="int"),
     Param("stubble_areal", 0, "-", 0, 1, "1 = the rows' hills n_rows / (12 per m2 x width) "
           "apart, the seed's stubble per m2 in any bin; 0 = the row's own 0.278 m, which puts "
-          "twice that in a 0.15 m slice (its one row; every study before 2026-12-24)",
+          "twice that in a 0.15 m slice (its one row; every study before 2026-12-24); the "
+          "standard profile presets 1 since 2026-12-25 b",
           "seed 001 §2.2 (36 per 3 m2)", kind="int"),
     Param("stubble_jam_overlap", 0.5, "-", 0.0, 1.0, "a stubble with a member pushed deeper "
           "than this fraction of its radius into a blade, the tube or the frame is jammed "
