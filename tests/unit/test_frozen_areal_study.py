@@ -6,6 +6,8 @@
    power reads +2.3 % (p < 0.001), the burial rate no different.
 3. The refit from the records keeps the seed's three PC main effects at p < 1e-5, M has none, and
    13 of 17 runs lie in the seed's power band.
+4. The optimum (Ln 0, 240 r/min, 1.2 m/s) verified on three packings, both responses inside the
+   reduced models' 95 % PI for a mean of 3.
 """
 import numpy as np
 import pandas as pd
@@ -70,3 +72,24 @@ def test_the_refit_keeps_the_seeds_power_effects_and_finds_no_burial_effect():
     inside = data["PC"].between(10.5, 22.6)
     assert inside.sum() == 13
     assert sorted(data.loc[~inside, "description"]) == ["run04", "run05", "run08", "run09"]
+
+
+def test_the_optimum_verified_on_three_packings_inside_its_prediction_interval():
+    import json
+    summary = json.loads((STUDY / "summary.json").read_text())
+    runs = study_records(STUDY / "verify")
+    assert sorted(runs) == ["verify_s11", "verify_s12", "verify_s13"]
+    opt = summary["optimum"]["natural"]
+    assert opt == {"rear_offset_z": 0.0, "rotation_speed": pytest.approx(240 * np.pi / 30),
+                   "forward_speed": 1.2}
+    for rec in runs.values():
+        assert all(np.isclose(rec["params"][k], opt[k]) for k in opt)
+        assert rec["params"]["stubble_areal"] == 1 and rec["results"]["n_stubble"] == 3
+    for resp, col in (("PC", PC), ("M", M)):
+        v = summary["verification"][resp]
+        sims = [runs[r]["results"][col] for r in sorted(runs)]
+        assert v["values"] == sims and np.isclose(v["mean"], np.mean(sims))
+        assert np.isclose(v["error_pct"], abs(np.mean(sims) - v["predicted"]) / v["predicted"] * 100)
+        assert v["pi95_low"] <= v["mean"] <= v["pi95_high"] and v["inside_pi95"]
+    assert summary["verification"]["PC"]["mean"] == pytest.approx(12.79, abs=0.005)
+    assert summary["verification"]["M"]["mean"] == pytest.approx(91.91, abs=0.005)
