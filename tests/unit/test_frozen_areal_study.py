@@ -74,22 +74,11 @@ def test_the_refit_keeps_the_seeds_power_effects_and_finds_no_burial_effect():
     assert sorted(data.loc[~inside, "description"]) == ["run04", "run05", "run08", "run09"]
 
 
-def test_the_optimum_verified_on_three_packings_inside_its_prediction_interval():
-    import json
-    summary = json.loads((STUDY / "summary.json").read_text())
-    runs = study_records(STUDY / "verify")
-    assert sorted(runs) == ["verify_s11", "verify_s12", "verify_s13"]
-    opt = summary["optimum"]["natural"]
-    assert opt == {"rear_offset_z": 0.0, "rotation_speed": pytest.approx(240 * np.pi / 30),
-                   "forward_speed": 1.2}
+def test_the_optimum_verified_on_three_packings_inside_its_prediction_interval(frozen_verification):
+    summary, runs = frozen_verification(STUDY, {"PC": PC, "M": M})
+    assert summary["optimum"]["natural"] == {"rear_offset_z": 0.0, "forward_speed": 1.2,
+                                             "rotation_speed": pytest.approx(240 * np.pi / 30)}
     for rec in runs.values():
-        assert all(np.isclose(rec["params"][k], opt[k]) for k in opt)
         assert rec["params"]["stubble_areal"] == 1 and rec["results"]["n_stubble"] == 3
-    for resp, col in (("PC", PC), ("M", M)):
-        v = summary["verification"][resp]
-        sims = [runs[r]["results"][col] for r in sorted(runs)]
-        assert v["values"] == sims and np.isclose(v["mean"], np.mean(sims))
-        assert np.isclose(v["error_pct"], abs(np.mean(sims) - v["predicted"]) / v["predicted"] * 100)
-        assert v["pi95_low"] <= v["mean"] <= v["pi95_high"] and v["inside_pi95"]
     assert summary["verification"]["PC"]["mean"] == pytest.approx(12.79, abs=0.005)
     assert summary["verification"]["M"]["mean"] == pytest.approx(91.91, abs=0.005)

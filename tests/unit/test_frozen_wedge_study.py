@@ -57,23 +57,13 @@ def test_run06s_blow_up_rolled_back_for_less_than_a_whole_run_again():
     assert abs(r["power_total_0.9m_kW"] / h["power_total_0.9m_kW"] - 1) < 0.03
 
 
-def test_the_optimum_verified_on_three_packings_inside_its_prediction_interval():
+def test_the_optimum_verified_on_three_packings_inside_its_prediction_interval(frozen_verification):
     """The 3 verification runs at the optimum (2026-12-21 h, seeds 11-13): Design-Expert's
     confirmation, recomputed here from the frozen runs (values, mean, error %), PC below the
     prediction, both responses inside the reduced models' 95 % PI for a mean of 3."""
-    import json
-    summary = json.loads((TIL / STUDY / "summary.json").read_text())
-    runs = study_records(TIL / STUDY / "verify")
-    assert sorted(runs) == ["verify_s11", "verify_s12", "verify_s13"]
-    opt = summary["optimum"]["natural"]
+    summary, runs = frozen_verification(TIL / STUDY, {"PC": "power_total_0.9m_kW",
+                                                      "M": "straw_burial_rate_pct"})
     for rec in runs.values():
-        assert all(np.isclose(rec["params"][k], opt[k]) for k in opt)
         assert rec["params"]["clump_dt_scale"] == 1.0 and rec["params"]["stubble_wedge_time"] == 0.02
-    for resp, col in (("PC", "power_total_0.9m_kW"), ("M", "straw_burial_rate_pct")):
-        v = summary["verification"][resp]
-        sims = [runs[r]["results"][col] for r in sorted(runs)]
-        assert v["values"] == sims and np.isclose(v["mean"], np.mean(sims))
-        assert np.isclose(v["error_pct"], abs(np.mean(sims) - v["predicted"]) / v["predicted"] * 100)
-        assert v["pi95_low"] <= v["mean"] <= v["pi95_high"] and v["inside_pi95"]
     pc = summary["verification"]["PC"]
     assert 7.5 < pc["mean"] < pc["predicted"] < 9.0 and 7 < pc["error_pct"] < 9
