@@ -960,9 +960,22 @@ def compare_coefficients(fit, printed, tol):
 
 
 def _fmt_p(p):
+    """A p-value as Design-Expert prints it (4 decimals, ``< 0.0001``), with more digits where
+    4 would round it onto the 0.05 or 0.1 line the verdicts read, so that the printed value
+    and its verdict agree.
+
+    >>> _fmt_p(0.04996), _fmt_p(0.0312), _fmt_p(0.100004), _fmt_p(3e-6)
+    ('0.04996', '0.0312', '0.100004', '< 0.0001')
+    """
     if p is None or (isinstance(p, float) and math.isnan(p)):
         return ""
-    return "< 0.0001" if p < 1e-4 else f"{p:.4f}"
+    if p < 1e-4:
+        return "< 0.0001"
+    for digits in range(4, 9):
+        text = f"{p:.{digits}f}"
+        if not any(float(text) == line and p != line for line in (0.05, 0.1)):
+            return text
+    return f"{p:.4g}"
 
 
 def _fmt_num(v, digits):
