@@ -3,7 +3,8 @@ of every trajectory and Spearman rank correlation per recorded trajectory.
 
     /usr/bin/python3 scripts/compare_stubble_trajectories.py out/<study>/runs/<run> REC.csv [REC.csv ...]
         [--throw-height 0.05] [--bury-depth 0.01] [--align start|onset|run]
-        [--onset-distance 0.01] [--recorded-t0 S] [--out DIR]
+        [--onset-distance 0.01] [--recorded-t0 S] [--recorded-z-origin bin|surface]
+        [--recorded-x-frame bin|machine] [--recorded-x-sign 1|-1] [--start-tolerance 0.1] [--out DIR]
 
 A recorded trajectory is a CSV with columns t, x, z, units in the header (t_ms, x [mm], z (cm),
 ...; ``paddydem.trajectories.load_recordings``), optionally a track column (id, track, stubble,
@@ -12,7 +13,11 @@ cell of x or z is a frame the tracking lost. By default z is in the
 bin frame, with the original soil surface at the run's ``surface_height_m`` (record.json);
 ``--recorded-z-origin surface`` reads heights measured from the soil surface (as a video is
 scaled); ``--recorded-x-frame machine`` reads x seen from the tiller (a camera on the carriage)
-and adds the run's forward_speed x time.
+and adds the run's forward_speed x time; ``--recorded-x-sign -1`` reads an x that points against
+the run's travel (a camera on the other side of the bin). A recording must start where the
+simulated stubbles do, on the soil surface: one whose first height lies more than
+``--start-tolerance`` [m] outside their first heights is refused, naming the likely cause (mm or
+cm without a unit in the header, or the wrong z origin).
 
 Clocks (``--align``): ``start`` (default) counts both from their first sample, so a video must
 start when the run does; ``onset`` matches the times at which each stubble first moves
@@ -29,7 +34,10 @@ in the run folder (or ``--out``):
 ``trajectory_comparison.csv``       per recording: recorded, scenario, simulated (the partner,
                                     empty if none), rho_x, rho_z, rho_xz, n (common time
                                     points), t_shift_s [s], note (why it has no partner),
-                                    lost_frames
+                                    caveat (what to know about the pairing: it ends in
+                                    flight, frames outside the simulated span, a partner that
+                                    does not move, x reversed, a clock not from 0;
+                                    ``trajectories.caveats``), lost_frames
 ``trajectory_scenario_summary.csv`` per scenario of the recordings: recordings, paired (with a
                                     partner), rho_xz_mean, rho_xz_min
 ``trajectory_scenarios.csv``        per simulated stubble: stubble, scenario, rise,
@@ -37,8 +45,10 @@ in the run folder (or ``--out``):
                                     (``trajectories.features``)
 ``fig_trajectories.png``            each recording beside its partner
 
-A recording without a partner is also named on stderr. Bad input: one line on stderr naming the
-file and field, exit 2, nothing written.
+A recording without a partner, and every caveat, is also named on stderr; if no recording has a
+partner the files are written and the exit status is 1. Bad input: one line on stderr naming the
+file and field, exit 2, nothing written. No p-value is given for rho: the frames of a trajectory
+are serially correlated (``trajectories.spearman``).
 """
 import argparse
 import json
@@ -65,6 +75,11 @@ def main(argv=None):
                     help="x of the recordings: in the bin frame (a camera fixed to the bin, "
                     "default) or moving with the tiller (a camera on the carriage): the run's "
                     "forward_speed x time is then added")
+    ap.add_argument("--recorded-x-sign", type=int, choices=(1, -1), default=1,
+                    help="-1: the recordings' x points against the run's travel (x is negated)")
+    ap.add_argument("--start-tolerance", type=float, default=0.1,
+                    help="how far [m] a recording's first height may lie outside the simulated "
+                    "stubbles' first heights")
     ap.add_argument("--align", choices=trajectories.ALIGN, default="start",
                     help="how the clocks are matched: both from their first sample (default), "
                     "both from their motion onset (a video started any time before the strike), "
@@ -81,6 +96,8 @@ def main(argv=None):
                             ("--onset-distance", args.onset_distance)):
             if not 0.0 < value < 1.0:
                 raise ValueError(f"{name} {value}: must be in (0, 1) m")
+        if not 0.0 < args.start_tolerance <= 10.0:
+            raise ValueError(f"--start-tolerance {args.start_tolerance}: must be in (0, 10] m")
         if args.recorded_t0 is not None:
             if args.align not in ("start", "run"):
                 raise ValueError(f"--recorded-t0 puts the recordings on the run's clock: it "
@@ -123,9 +140,14 @@ def main(argv=None):
             for name, tr in trajectories.load_recordings(p, z_origin=z0).items():
                 if name in recorded:
                     raise ValueError(f"{p}: trajectory name {name!r} given twice (rename a file)")
+                problem = trajectories.start_height_problem(sim, tr, args.start_tolerance)
+                if problem:
+                    raise ValueError(f"{p}: {name}: {problem} (or widen --start-tolerance)")
                 if args.recorded_t0 is not None:
                     tr = tr.assign(t=tr["t"] + args.recorded_t0)
                     tr.attrs["t_first"] += args.recorded_t0
+                if args.recorded_x_sign == -1:
+                    tr = tr.assign(x=-tr["x"])
                 if v is not None:
                     # the tiller moves at +v along x: a position seen from it is x - v t
                     tr = tr.assign(x=tr["x"] + float(v) * (tr["t"] - trajectories.clock_start(tr)))
@@ -175,9 +197,15 @@ def main(argv=None):
               + (f", {row['lost_frames']} lost frames left out" if row["lost_frames"] else "") + ")")
         if row["note"]:
             print(f"warning: {row['recorded']}: not paired: {row['note']}", file=sys.stderr)
+        if row["caveat"]:
+            print(f"warning: {row['recorded']}: {row['caveat']}", file=sys.stderr)
     for _, row in by_scenario.iterrows():
         print(f"   scenario {row['scenario']}: {row['recordings']} recording(s), {row['paired']} "
               f"paired, mean rho_xz {row['rho_xz_mean']:.3f}")
+    if not comp["simulated"].notna().any():
+        print(f"error: none of the {len(comp)} recording(s) pairs with a simulated stubble "
+              f"(trajectory_comparison.csv in {out} says why)", file=sys.stderr)
+        return 1
     return 0
 
 

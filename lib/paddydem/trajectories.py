@@ -39,7 +39,8 @@ from scipy import stats
 from paddydem import csvinput
 
 _QUANTITY = {"t": "t", "time": "t", "x": "x", "z": "z"}
-_SCALE = {"t": {"": 1.0, "s": 1.0, "ms": 1e-3},
+_SCALE = {"t": {"": 1.0, "s": 1.0, "sec": 1.0, "ms": 1e-3, "msec": 1e-3, "us": 1e-6, "µs": 1e-6,
+                "μs": 1e-6},
           "x": {"": 1.0, "m": 1.0, "cm": 1e-2, "mm": 1e-3},
           "z": {"": 1.0, "m": 1.0, "cm": 1e-2, "mm": 1e-3}}
 #: names of a track column (case and blanks ignored: 'Track ID' is track_id)
@@ -49,10 +50,10 @@ TRACK_COLUMNS = ("id", "track", "track_id", "stubble", "stubble_id", "trajectory
 def _header(column):
     """A header cell -> (quantity, unit) or None: 'x_mm', 'x [mm]', 'x (mm)', 'time_s', 'z'.
 
-    >>> _header("t [ms]"), _header("Z_cm"), _header("time"), _header("y_m")
-    (('t', 'ms'), ('z', 'cm'), ('t', ''), None)
+    >>> _header("t [ms]"), _header("Z_cm"), _header("time"), _header("y_m"), _header("t [µs]")
+    (('t', 'ms'), ('z', 'cm'), ('t', ''), None, ('t', 'µs'))
     """
-    m = re.fullmatch(r"\s*([A-Za-z]+)\s*(?:[_ ]\s*([A-Za-z]+)|[\[(]\s*([A-Za-z]+)\s*[\])])?\s*",
+    m = re.fullmatch(r"\s*([A-Za-z]+)\s*(?:[_ ]\s*([A-Za-zµμ]+)|[\[(]\s*([A-Za-zµμ]+)\s*[\])])?\s*",
                      str(column))
     if not m or m.group(1).lower() not in _QUANTITY:
         return None
@@ -60,7 +61,8 @@ def _header(column):
 
 
 def load_recordings(path, z_origin=0.0):
-    r"""A recorded trajectory CSV -> {name: DataFrame(t [s], x [m], z [m])}, each sorted by t.
+    r"""A recorded trajectory CSV -> {name: DataFrame(t [s], x [m], z [m])}, one per track, each
+    with strictly increasing t (a track whose times do not increase is refused, not sorted).
 
     One trajectory per file is named by the file's stem ('recording' for a file object without a
     name); with a track column (:data:`TRACK_COLUMNS`)
@@ -128,13 +130,18 @@ def load_recordings(path, z_origin=0.0):
         # the recording's clock starts at its first frame, kept or lost: aligning on the first
         # kept frame would shift the whole trajectory by the lost ones' time
         t_first = float(g["t"].min())
-        g = g.dropna().reset_index(drop=True)
+        g = g.dropna()
         if len(g) < 2:
             raise ValueError(f"{where}: {'track ' + str(key) if key is not None else 'the trajectory'}"
                              f" has {len(g)} frame(s) with x and z; at least 2 are needed")
-        if not np.all(np.diff(g["t"].to_numpy()) > 0):
-            raise ValueError(f"{where}: column '{cols['t'][0]}' must increase strictly"
-                             f"{' within track ' + str(key) if key is not None else ''}")
+        back = np.flatnonzero(np.diff(g["t"].to_numpy()) <= 0)
+        if len(back):
+            # the index is the file's line number (csvinput.read)
+            raise ValueError(f"{where}:{int(g.index[back[0] + 1])}: column '{cols['t'][0]}' must "
+                             f"increase strictly{' within track ' + str(key) if key is not None else ''}"
+                             f" ({g['t'].iloc[back[0] + 1] / cols['t'][1]:g} after "
+                             f"{g['t'].iloc[back[0]] / cols['t'][1]:g})")
+        g = g.reset_index(drop=True)
         g.attrs["lost_frames"] = lost
         g.attrs["t_first"] = t_first
         out[label] = g
@@ -203,6 +210,10 @@ def resample(traj, times):
                          "z": np.interp(times[inside], t, traj["z"])})
 
 
+#: fewest recorded frames inside the simulated span that :func:`spearman` ranks (at 3, a rank
+#: correlation can only be +-1 or +-0.5)
+MIN_COMMON = 5
+
 #: ways to put a recorded and a simulated trajectory on one clock (:func:`spearman`)
 ALIGN = ("start", "onset", "run")
 
@@ -259,6 +270,13 @@ def spearman(simulated, recorded, align="start", onset_distance=0.01):
     rank correlation of the x and z sequences pooled into one; that mixes the two axes' ranges:
     two trajectories of the same shape, one 0.22 m lower, read 0.66 instead of 1.0.)
 
+    Read rho with two caveats. The ranks are over time, so any two trajectories that move
+    steadily one way along an axis rank alike there: ``rho_x`` of two stubbles both carried
+    backwards is ~1 whatever their paths, and ``rho_xz`` is then ~0.5 or more by that axis
+    alone; ``rho_z`` carries most of the shape. And the frames are serially correlated, so a
+    p-value of rho over n frames (scipy's) would overstate the evidence many times: none is
+    given. Seed 000 reports rho alone (0.91, 0.84).
+
     >>> t = np.linspace(0, 1, 21)
     >>> rec = pd.DataFrame({"t": t, "x": t, "z": np.sin(3 * t)})
     >>> sim = pd.DataFrame({"t": t, "x": 2 * t, "z": np.sin(3 * t) + 0.01})
@@ -270,8 +288,15 @@ def spearman(simulated, recorded, align="start", onset_distance=0.01):
     rec["t"] = rec["t"] + shift
     s = resample(simulated, rec["t"])
     r = rec[rec["t"].isin(s["t"])]
-    if len(s) < 3:
-        raise ValueError("fewer than 3 common time points between simulated and recorded trajectory")
+    if len(s) < MIN_COMMON:
+        # the spans say why: a clock in ms read as s, a video on another clock, no overlap
+        ts, tr = simulated["t"], rec["t"]
+        ratio = (tr.iloc[-1] - tr.iloc[0]) / max(ts.iloc[-1] - ts.iloc[0], 1e-12)
+        hint = ("; t in ms? name the unit in the header (t_ms)" if 200 <= ratio <= 5000
+                else "")
+        raise ValueError(f"fewer than {MIN_COMMON} common time points between simulated and "
+                         f"recorded trajectory (recorded t {tr.iloc[0]:.4g}-{tr.iloc[-1]:.4g} s "
+                         f"on the run's clock, simulated {ts.iloc[0]:.4g}-{ts.iloc[-1]:.4g} s{hint})")
     rho, score = {}, []
     for q in ("x", "z"):
         a, b = s[q].to_numpy(), r[q].to_numpy()
@@ -287,6 +312,82 @@ def spearman(simulated, recorded, align="start", onset_distance=0.01):
             "t_shift_s": float(shift)}
 
 
+def start_height_problem(simulated, recorded, tolerance=0.1):
+    """Why a recording's first height cannot be the run's, or None: the first z of the
+    recording lies more than ``tolerance`` [m] outside the first heights of the simulated
+    stubbles (every stubble starts on the soil surface, so a video tracked before the strike
+    starts there too). It catches lengths in mm or cm without a unit in the header, and heights
+    measured from the surface read in the bin frame (or the other way round), which would
+    otherwise give a scenario, and a pairing, from the wrong heights.
+
+    >>> sim = {"s": pd.DataFrame({"t": [0.0, 1.0], "x": [0.5, 0.4], "z": [0.22, 0.1]})}
+    >>> start_height_problem(sim, pd.DataFrame({"t": [0, 1], "x": [0.5, 0.4], "z": [0.23, 0.1]}))
+    >>> start_height_problem(sim, pd.DataFrame({"t": [0, 1], "x": [0.5, 0.4], "z": [230.0, 100.0]}))
+    'first height 230 m, the simulated stubbles start at 0.22 m: lengths in mm or cm? name the unit in the header (z_mm, z [cm])'
+    """
+    z0 = np.array([float(tr["z"].iloc[0]) for tr in simulated.values()])
+    lo, hi = float(z0.min()), float(z0.max())
+    z = float(recorded["z"].iloc[0])
+    if lo - tolerance <= z <= hi + tolerance:
+        return None
+    span = f"{lo:.3g} m" if hi - lo < 5e-4 else f"{lo:.3g}-{hi:.3g} m"
+    if abs(z) > 20 * max(abs(hi), 0.05):
+        hint = "lengths in mm or cm? name the unit in the header (z_mm, z [cm])"
+    elif z < lo:
+        hint = "heights measured from the soil surface? give --recorded-z-origin surface"
+    else:
+        hint = ("heights in the bin frame read as from the surface? leave out "
+                "--recorded-z-origin surface")
+    return f"first height {z:.4g} m, the simulated stubbles start at {span}: {hint}"
+
+
+def caveats(recorded, simulated=None, rho=None, align="start", end_speed=0.2):
+    """What to know about one pairing, as a list of short texts (empty: nothing):
+
+    * the recording ends while the stubble still moves faster than ``end_speed`` [m/s] over
+      its last 0.05 s (at least 2 frames): its scenario is read from a last frame in motion;
+    * ``rho`` given (:func:`spearman` of it with ``simulated``): recorded frames that lie
+      outside the simulated span after the shift (left out of rho);
+    * the partner does not move over the common times (its rho say nothing);
+    * ``rho_x`` < -0.5: x runs against the run's travel (a mirrored camera);
+    * ``align`` 'start' and a recording whose clock does not start at 0.
+
+    >>> t = np.linspace(0.0, 0.3, 31)
+    >>> flying = pd.DataFrame({"t": t, "x": 0.5 - t, "z": 0.22 + 2 * t})
+    >>> caveats(flying)
+    ['ends moving at 2.24 m/s: its scenario is read from a last frame in flight']
+    """
+    out = []
+    t = recorded["t"].to_numpy(float)
+    last = max(int(np.searchsorted(t, t[-1] - 0.05, side="right")) - 1, 0)
+    last = min(last, len(t) - 2)
+    dt = t[-1] - t[last]
+    if dt > 0:
+        speed = float(np.hypot(recorded["x"].iloc[-1] - recorded["x"].iloc[last],
+                               recorded["z"].iloc[-1] - recorded["z"].iloc[last]) / dt)
+        if speed > end_speed:
+            out.append(f"ends moving at {speed:.3g} m/s: its scenario is read from a last frame "
+                       "in flight")
+    if rho is not None and simulated is not None and np.isfinite(rho.get("t_shift_s", np.nan)):
+        shifted = t + rho["t_shift_s"]
+        ts = simulated["t"].to_numpy(float)
+        outside = int(((shifted < ts[0]) | (shifted > ts[-1])).sum())
+        if outside:
+            out.append(f"{outside} of {len(t)} recorded frames lie outside the simulated span "
+                       "(left out of rho)")
+        if not np.isfinite(rho["rho_x"]) and not np.isfinite(rho["rho_z"]):
+            out.append("the partner does not move over the common times: its rho say nothing")
+        if np.isfinite(rho["rho_x"]) and rho["rho_x"] < -0.5:
+            out.append(f"rho_x {rho['rho_x']:.2f}: x runs against the run's travel (a mirrored "
+                       "view? --recorded-x-sign -1)")
+    if align == "start":
+        t0 = clock_start(recorded)
+        if abs(t0) > 1e-9:
+            out.append(f"its clock starts at t = {t0:.4g} s, which --align start takes as the "
+                       "run's start (if its t = 0 is the run's start: --align run)")
+    return out
+
+
 def _rank_key(rho):
     v = rho["rho_xz"]
     return v if np.isfinite(v) else -np.inf
@@ -299,15 +400,19 @@ def compare_scenarios(simulated, recorded, z_surface, align="start", onset_dista
     ``simulated``/``recorded``: dicts name -> trajectory frame; ``align``, ``onset_distance``:
     how the clocks are matched (:func:`time_shift`); ``kw``: thresholds of :func:`classify`.
     Returns a DataFrame with columns recorded, scenario, simulated, rho_x, rho_z, rho_xz, n,
-    t_shift_s (:func:`spearman`) and note: empty for a pairing, else why there is none (no
-    simulated stubble of that scenario, or none sharing 3 time points with it); its rho are NaN
-    and n 0.
+    t_shift_s (:func:`spearman`), note: empty for a pairing, else why there is none (no
+    simulated stubble of that scenario, or none sharing :data:`MIN_COMMON` time points with it;
+    its rho are then NaN and n 0), and caveat: what to know about the pairing
+    (:func:`caveats`, joined by '; ').
 
     >>> t = np.linspace(0.0, 0.5, 11)
     >>> flight = pd.DataFrame({"t": t, "x": 0.5 - 0.2 * t, "z": 0.2 + 1.0 * t - 3.0 * t**2})
     >>> table = compare_scenarios({"stubble_1": flight}, {"video": flight.iloc[:2]}, 0.2)
     >>> table.loc[0, ["scenario", "n", "note"]].tolist()
     ['not_buried', 0, 'no simulated stubble is not_buried (simulated: thrown 1)']
+    >>> table.loc[0, "caveat"]
+    'ends moving at 0.873 m/s: its scenario is read from a last frame in flight'
+    
     """
     sim_class = {k: classify(v, z_surface, **kw) for k, v in simulated.items()}
     counts = pd.Series(list(sim_class.values()), dtype=object).value_counts()
@@ -329,6 +434,8 @@ def compare_scenarios(simulated, recorded, z_surface, align="start", onset_dista
         row = {"recorded": name, "scenario": scen, "simulated": best[0] if best else None}
         row.update(best[1] if best else {"rho_x": np.nan, "rho_z": np.nan, "rho_xz": np.nan,
                                          "n": 0, "t_shift_s": np.nan})
+        row["caveat"] = "; ".join(caveats(rec, simulated[best[0]] if best else None,
+                                          best[1] if best else None, align))
         if best is not None:
             row["note"] = ""
         elif scen not in counts:

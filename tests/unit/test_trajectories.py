@@ -121,7 +121,7 @@ def test_compare_script_leaves_out_a_stubble_the_run_took_out_jammed(tmp_path, c
     tr = thrown()
     rec = tmp_path / "video_1.csv"
     pd.DataFrame({"t": tr["t"], "x": tr["x"], "z": tr["z"]}).to_csv(rec, index=False)
-    assert cmp.main([str(run), str(rec)]) == 0
+    assert cmp.main([str(run), str(rec)]) == 1          # the only thrown stubble is left out
     scen = pd.read_csv(run / "trajectory_scenarios.csv")["stubble"].tolist()
     assert scen == ["stubble_11"]
     comp = pd.read_csv(run / "trajectory_comparison.csv")
@@ -158,9 +158,18 @@ def test_one_file_with_two_tracks_from_the_soil_surface_pairs_each_by_scenario(t
     summary = pd.read_csv(run / "trajectory_scenario_summary.csv").set_index("scenario")
     assert summary.loc["thrown", "recordings"] == 1 and summary.loc["carried", "paired"] == 1
     assert "1 lost frames left out" in capsys.readouterr().out
-    # read in the bin frame instead, the heights lie 0.22 m lower: the ranks (rho) are the
-    # same, the burial depths are not (the carried track ends 0.36 m deep, not 0.14)
-    assert cmp.main([str(run), str(rec), "--out", str(tmp_path / "binframe")]) == 0
+    # read in the bin frame instead, the heights lie 0.22 m lower, under the simulated
+    # stubbles' start: refused, naming the flag
+    capsys.readouterr()
+    assert cmp.main([str(run), str(rec), "--out", str(tmp_path / "binframe")]) == 2
+    err = capsys.readouterr().err
+    assert "first height 0.01 m, the simulated stubbles start at 0.23 m" in err
+    assert "give --recorded-z-origin surface" in err and err.count("\n") == 1
+    assert not (tmp_path / "binframe").exists()
+    # allowed so far from the start, the ranks (rho) are the same, the burial depths are not
+    # (the carried track ends 0.36 m deep, not 0.14)
+    assert cmp.main([str(run), str(rec), "--out", str(tmp_path / "binframe"),
+                     "--start-tolerance", "1"]) == 0
     binframe = pd.read_csv(tmp_path / "binframe" / "trajectory_comparison.csv").set_index("recorded")
     assert binframe["rho_xz"].to_numpy() == pytest.approx(comp["rho_xz"].to_numpy())
     rec_bin = tj.load_recordings(rec)["video_a"]
@@ -169,7 +178,8 @@ def test_one_file_with_two_tracks_from_the_soil_surface_pairs_each_by_scenario(t
 
 
 @pytest.mark.parametrize("text, message", [
-    ("t,x,z\n0,0,0\n0.1,1,0\n0.1,2,0\n", "must increase strictly"),
+    ("t,x,z\n0,0,0\n0.1,1,0\n0.1,2,0\n", "bad.csv:4: column 't' must increase strictly (0.1 after 0.1)"),
+    ("t_ms,x,z\n0,0,0\n20,1,0\n\n10,2,0\n", "bad.csv:5: column 't_ms' must increase strictly (10 after 20)"),
     ("t,x,x_mm,z\n0,0,0,0\n0.1,1,1,0\n", "two columns for x"),
     ("t,x,z\n0,0,0\n,1,0\n", "bad.csv:3: column 't' is empty"),
     ("t,x,z\n0,0,0\n\n0.1,abc,0\n", "bad.csv:4: column 'x' = 'abc' is not a number"),
@@ -292,11 +302,14 @@ def test_compare_script_names_unpaired_recordings_and_bad_run_folders(tmp_path, 
     cmp = _compare_script()
     run = _fake_run(tmp_path)
     lying = tmp_path / "lying.csv"                       # never buried: no such stubble in the run
-    pd.DataFrame({"t": T, "x": 0.5 + 0 * T, "z": 0.3 + 0 * T}).to_csv(lying, index=False)
-    assert cmp.main([str(run), str(lying), "--out", str(tmp_path / "o")]) == 0
+    pd.DataFrame({"t": T, "x": 0.5 + 0 * T, "z": 0.05 + 0 * T}).to_csv(lying, index=False)
+    # written, but nothing paired: exit 1
+    assert cmp.main([str(run), str(lying), "--out", str(tmp_path / "o")]) == 1
     comp = pd.read_csv(tmp_path / "o" / "trajectory_comparison.csv")
     assert comp.loc[0, "n"] == 0 and comp.loc[0, "note"].startswith("no simulated stubble is not_buried")
-    assert "warning: lying: not paired: no simulated stubble is not_buried" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "warning: lying: not paired: no simulated stubble is not_buried" in err
+    assert "error: none of the 1 recording(s) pairs with a simulated stubble" in err
     for args, message in (
             (["--bury-depth", "-0.01"], "--bury-depth -0.01: must be in (0, 1) m"),
             (["--recorded-t0", "0.3", "--align", "onset"], "cannot go with --align onset"),
@@ -311,3 +324,50 @@ def test_compare_script_names_unpaired_recordings_and_bad_run_folders(tmp_path, 
     assert cmp.main([str(run), str(lying), "--out", str(tmp_path / "x")]) == 2
     assert "no 'results'" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
+
+
+def test_recordings_a_researcher_gets_wrong_are_named_not_scored(tmp_path, capsys):
+    """Lengths in mm with no unit in the header, a clock in ms with none, an x axis pointing
+    against the travel and a recording that stops in flight: before 2026-12-25 c each gave a
+    scenario and a rho with exit 0 and no word (helper review, /tmp/h_traj.md)."""
+    cmp = _compare_script()
+    run = _fake_run(tmp_path)
+    tr = thrown()
+    mm = tmp_path / "mm.csv"
+    pd.DataFrame({"t": tr["t"], "x": 1000 * tr["x"], "z": 1000 * tr["z"]}).to_csv(mm, index=False)
+    assert cmp.main([str(run), str(mm), "--out", str(tmp_path / "a")]) == 2
+    err = capsys.readouterr().err
+    assert "mm.csv: mm: first height 10 m" in err and "name the unit in the header" in err
+    assert not (tmp_path / "a").exists()
+    ms = tmp_path / "ms.csv"
+    pd.DataFrame({"t": 1000 * tr["t"], "x": tr["x"], "z": tr["z"]}).to_csv(ms, index=False)
+    assert cmp.main([str(run), str(ms), "--out", str(tmp_path / "b")]) == 1
+    note = pd.read_csv(tmp_path / "b" / "trajectory_comparison.csv").loc[0, "note"]
+    assert "fewer than 5 common time points" in note and "t in ms?" in note
+    mirrored = tmp_path / "mirrored.csv"
+    pd.DataFrame({"t": tr["t"], "x": -tr["x"], "z": tr["z"]}).to_csv(mirrored, index=False)
+    assert cmp.main([str(run), str(mirrored), "--out", str(tmp_path / "c")]) == 0
+    c = pd.read_csv(tmp_path / "c" / "trajectory_comparison.csv").loc[0]
+    assert c["rho_x"] == pytest.approx(-1.0) and "x runs against the run's travel" in c["caveat"]
+    assert "--recorded-x-sign -1" in capsys.readouterr().err
+    assert cmp.main([str(run), str(mirrored), "--out", str(tmp_path / "d"),
+                     "--recorded-x-sign", "-1"]) == 0
+    d = pd.read_csv(tmp_path / "d" / "trajectory_comparison.csv").loc[0]
+    assert d["rho_x"] == pytest.approx(1.0) and d["simulated"] == "stubble_12"
+    assert "x runs against" not in d["caveat"]               # (the fixture lands in motion)
+    flight = tmp_path / "flight.csv"                         # the tracking stops in the air
+    tr.iloc[:12].to_csv(flight, index=False)
+    assert cmp.main([str(run), str(flight), "--out", str(tmp_path / "e")]) == 1
+    e = pd.read_csv(tmp_path / "e" / "trajectory_comparison.csv").loc[0]
+    assert e["scenario"] == "not_buried" and e["caveat"].startswith("ends moving at")
+
+
+def test_start_height_check_names_the_likely_cause():
+    sim = {"s1": thrown().assign(z=lambda d: d["z"] + 0.22)}        # starts at 0.23 m
+    rec = thrown().assign(z=lambda d: d["z"] + 0.22)
+    assert tj.start_height_problem(sim, rec) is None
+    assert "from the soil surface" in tj.start_height_problem(sim, thrown())
+    assert "leave out --recorded-z-origin" in tj.start_height_problem(
+        sim, rec.assign(z=rec["z"] + 0.22))
+    assert "mm or cm" in tj.start_height_problem(sim, rec.assign(z=rec["z"] * 100))
+    assert tj.start_height_problem(sim, thrown(), tolerance=0.3) is None
