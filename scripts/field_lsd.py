@@ -60,19 +60,20 @@ def _spec(text, option, parts, columns=()):
 
 
 def _replicates(df, n, keep, path):
-    """Replicates behind each kept summary row: ``n`` a whole number >= 2 for all, or the name
-    of a column holding each row's (checked where ``keep``)."""
+    """Replicates behind each kept summary row, as a Series over the rows: ``n`` a whole number
+    >= 2 for all, or the name of a column holding each row's (checked where ``keep``: a whole
+    number >= 1; 1 is a single plot, whose mean has no sd)."""
     if isinstance(n, int):
-        return n
+        return pd.Series(n, index=df.index)
     if n not in df.columns:
         raise ValueError(f"--n {n!r}: neither a whole number nor a column of {path}")
     v = csvinput.numbers(df, n, path, allow_empty=True)
-    bad = keep & ~(v.notna() & (v >= 2) & (v == v.round()))
+    bad = keep & ~(v.notna() & (v >= 1) & (v == v.round()))
     if bad.any():
         line = int(bad.index[np.flatnonzero(bad.to_numpy())[0]])
         raise ValueError(f"{path}:{line}: column '{n}' = {df[n][line]!r}: replicates behind a "
-                         "mean with an sd must be a whole number >= 2")
-    return [int(x) for x in v[keep]]
+                         "mean must be a whole number >= 1")
+    return v
 
 
 def analyse(df, path, group, responses, summaries, n, alpha, protected):
@@ -112,17 +113,27 @@ def analyse(df, path, group, responses, summaries, n, alpha, protected):
             raise ValueError(f"{path}: --summary needs one row per treatment in '{group}'")
         m = csvinput.numbers(df, mcol, path, allow_empty=True)
         sd = csvinput.numbers(df, scol, path, allow_empty=True)
-        keep = m.notna() & sd.notna()
+        # a row without a mean is a treatment not measured for this indicator: left out, and
+        # said in the report; a mean of several replicates needs its sd; a single plot (n 1)
+        # has none and adds nothing to the error sum of squares
+        keep = m.notna()
         ns = _replicates(df, n, keep, path)
-        negative = keep & (sd < 0)
-        if negative.any():
-            line = int(negative.index[np.flatnonzero(negative.to_numpy())[0]])
-            raise ValueError(f"{path}:{line}: column '{scol}' is a standard deviation: must be >= 0")
+        for bad, text in ((keep & sd.isna() & (ns >= 2), "is empty: a mean of several replicates "
+                           "needs its sd (a single plot: n 1)"),
+                          (keep & sd.notna() & (sd < 0), "is a standard deviation: must be >= 0"),
+                          (keep & (ns == 1) & sd.notna() & (sd != 0), "is not 0: a single plot "
+                           "(n 1) has no sd")):
+            if bad.any():
+                line = int(bad.index[np.flatnonzero(bad.to_numpy())[0]])
+                raise ValueError(f"{path}:{line}: column '{scol}' {text}")
         tr = treatment[keep].tolist()
         if len(tr) < 2:
             raise ValueError(f"{path}: columns '{mcol}' / '{scol}': fewer than 2 treatments with values")
-        s, p = fieldstats.lsd_from_summary(m[keep].tolist(), sd[keep].tolist(), ns, alpha=alpha,
-                                           names=tr, descending=not asc, protected=protected)
+        s, p = fieldstats.lsd_from_summary(m[keep].tolist(), sd[keep].fillna(0.0).tolist(),
+                                           [int(x) for x in ns[keep]], alpha=alpha, names=tr,
+                                           descending=not asc, protected=protected)
+        s.loc[s["n"] == 1, "sd"] = np.nan
+        s.attrs["left_out"] = treatment[~keep].tolist()
         out[mcol] = (s, p, asc)
     if not out:
         raise ValueError("nothing to compare: give --response COLUMN or --summary MEAN:SD")
@@ -144,6 +155,8 @@ def report(results, alpha, protected, source):
         for _, r in s.iterrows():
             sd = "" if pd.isna(r["sd"]) else f" +- {r['sd']:.4g}"
             L.append(f"| {r['treatment']} | {r['mean']:.4g}{sd} | {int(r['n'])} | {r['letter']} |")
+        if a.get("left_out"):
+            L += ["", f"Left out (no mean in the table): {', '.join(a['left_out'])}."]
         L.append("")
     return "\n".join(L)
 
@@ -193,13 +206,16 @@ def main(argv=None):
             summary["indicators"][name] = {
                 "ascending": asc, "F": a["F"], "p": a["p_anova"], "df_treat": a["df_treat"],
                 "df_error": a["df_error"], "mse": a["mse"],
-                "treatments": s.replace({np.nan: None}).to_dict(orient="records")}
+                "treatments": s.replace({np.nan: None}).to_dict(orient="records"),
+                "left_out": list(a.get("left_out", []))}
         (tmp / "report.md").write_text(report(results, args.alpha, args.protected, path.name))
         records.write_json_atomic(tmp / "summary.json", summary)
     for name, (s, _, _) in results.items():
         print(f"{name}: " + ", ".join(f"{r.treatment} {r.mean:.4g} {r.letter}"
                                        for r in s.itertuples())
-              + f" (ANOVA p {s.attrs['p_anova']:.3g})")
+              + f" (ANOVA p {s.attrs['p_anova']:.3g})"
+              + (f"; left out, no mean: {', '.join(s.attrs['left_out'])}"
+                 if s.attrs.get("left_out") else ""))
     print(f"-> {out}")
     return 0
 

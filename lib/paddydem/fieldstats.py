@@ -99,6 +99,10 @@ def _groups_arrays(groups):
     return names, arrays
 
 
+#: relative size of a difference that is rounding, not data (64 ulp)
+_ROUNDING = 64 * np.finfo(float).eps
+
+
 def oneway_anova(groups=None, *, means=None, sds=None, ns=None, names=None):
     """One-way ANOVA, from raw ``groups`` (dict name -> values) or from ``means``/``sds``/``ns``.
 
@@ -117,9 +121,14 @@ def oneway_anova(groups=None, *, means=None, sds=None, ns=None, names=None):
     """
     if groups is not None:
         names, arrays = _groups_arrays(groups)
-        m = np.array([a.mean() for a in arrays])
+        # a constant treatment's mean is its value: a.mean() of 92.6 x 3 is 1 ulp off, and
+        # between two such treatments that ulp was read as a difference when nothing scatters
+        m = np.array([a[0] if np.ptp(a) == 0 else a.mean() for a in arrays])
         n = np.array([a.size for a in arrays])
-        ss_err = float(sum(((a - a.mean()) ** 2).sum() for a in arrays))
+        ss_err = float(sum(((a - mi) ** 2).sum() for a, mi in zip(arrays, m)))
+        # sums of squares at rounding level are none (the same ulp, squared)
+        if ss_err <= n.sum() * (_ROUNDING * np.abs(np.concatenate(arrays)).max()) ** 2:
+            ss_err = 0.0
         if len(arrays) < 2:
             raise ValueError("groups must hold at least 2 treatments (got %d)" % len(arrays))
         if n.sum() - len(arrays) < 1:
@@ -133,6 +142,8 @@ def oneway_anova(groups=None, *, means=None, sds=None, ns=None, names=None):
     k, N = m.size, int(n.sum())
     grand = float((n * m).sum() / N)
     ss_tr = float((n * (m - grand) ** 2).sum())
+    if np.ptp(m) <= _ROUNDING * np.abs(m).max():
+        ss_tr = 0.0
     df_tr, df_err = k - 1, N - k
     ms_tr, mse = ss_tr / df_tr, ss_err / df_err
     if mse > 0:
@@ -206,6 +217,8 @@ def _lsd(names, m, sd, n, anova, alpha, descending, protected):
         for j in range(i + 1, k):
             se = np.sqrt(mse * (1.0 / n[i] + 1.0 / n[j]))
             diff = float(m[i] - m[j])
+            if abs(diff) <= _ROUNDING * max(abs(m[i]), abs(m[j])):
+                diff = 0.0                     # rounding in the means, not a difference
             lsd = t_crit * se
             if se > 0:
                 p = float(2 * stats.t.sf(abs(diff) / se, df_err))
@@ -263,7 +276,8 @@ def lsd_letters(groups, alpha=0.05, descending=True, protected=False):
     """
     names, arrays = _groups_arrays(groups)
     a = oneway_anova(dict(zip(names, arrays)))
-    sd = np.array([x.std(ddof=1) if x.size > 1 else np.nan for x in arrays])
+    sd = np.array([(0.0 if np.ptp(x) == 0 else x.std(ddof=1)) if x.size > 1 else np.nan
+                   for x in arrays])
     return _lsd(names, a["means"], sd, a["ns"], a, alpha, descending, protected)
 
 
@@ -375,7 +389,11 @@ def depth_stability(depths):
 
 
 def _traverses(profiles):
-    """List of 1-D float arrays from a 1-D profile, a 2-D array or a list of 1-D arrays."""
+    """List of 1-D float arrays from a 1-D profile, a 2-D array (a DataFrame: each row one
+    traverse) or a list of 1-D arrays."""
+    if isinstance(profiles, (pd.DataFrame, pd.Series)):
+        # iterating a DataFrame gives its column labels, not its rows
+        profiles = profiles.to_numpy(dtype=float)
     if isinstance(profiles, np.ndarray):
         if profiles.ndim == 1:
             return [profiles.astype(float)]

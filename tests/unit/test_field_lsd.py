@@ -137,7 +137,7 @@ def test_summaries_with_their_own_n_read_as_the_replicates_do(field_lsd, tmp_pat
 
 
 @pytest.mark.parametrize("n, message", [
-    ("plots", "summ.csv:3: column 'plots' = '1': replicates behind a mean with an sd must be a whole number >= 2"),
+    ("plots", "summ.csv:3: column 'sd' is not 0: a single plot (n 1) has no sd"),
     ("reps", "--n 'reps': neither a whole number nor a column of"),
     ("1", "--n 1: a summary's sd needs >= 2 replicates"),
 ])
@@ -150,3 +150,54 @@ def test_a_bad_replicate_count_is_one_line(field_lsd, tmp_path, capsys, n, messa
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0], err
     assert not out.exists()
+
+
+def test_a_single_plot_and_an_unmeasured_treatment_in_a_summary(field_lsd, tmp_path, capsys):
+    """--n COLUMN with n 1 and no sd: a single plot, kept (it adds nothing to the error sum of
+    squares, as a raw single plot does); a row with no mean is left out and said, where it
+    used to vanish without a word with a mean and no sd (helper review, 2026-12-25 c)."""
+    summ = tmp_path / "summ.csv"
+    summ.write_text("treatment,m,sd,n\nCK,85.41,1.73,3\nDT,92.60,,1\nRT,90.10,2.05,4\nNT,,,\n")
+    raw = tmp_path / "raw.csv"     # plots with those means and sds
+    import numpy as np
+    rows = []
+    for name, m, sd, n in (("CK", 85.41, 1.73, 3), ("DT", 92.6, 0.0, 1), ("RT", 90.1, 2.05, 4)):
+        z = np.arange(n) - (n - 1) / 2
+        z = z / z.std(ddof=1) if n > 1 else z
+        rows += [{"treatment": name, "y": m + sd * v} for v in z]
+    pd.DataFrame(rows).to_csv(raw, index=False)
+    assert field_lsd([str(summ), "--group", "treatment", "--summary", "m:sd", "--n", "n",
+                      "--out", str(tmp_path / "s")]) == 0, capsys.readouterr().err
+    assert "left out, no mean: NT" in capsys.readouterr().out
+    assert field_lsd([str(raw), "--group", "treatment", "--response", "y",
+                      "--out", str(tmp_path / "r")]) == 0
+    s = json.loads((tmp_path / "s" / "summary.json").read_text())["indicators"]["m"]
+    r = json.loads((tmp_path / "r" / "summary.json").read_text())["indicators"]["y"]
+    assert s["F"] == pytest.approx(r["F"], rel=1e-9) and s["df_error"] == r["df_error"] == 5
+    assert [t["letter"] for t in s["treatments"]] == [t["letter"] for t in r["treatments"]]
+    assert s["left_out"] == ["NT"] and s["treatments"][1]["sd"] is None
+    assert "Left out (no mean in the table): NT." in (tmp_path / "s" / "report.md").read_text()
+    summ.write_text("treatment,m,sd,n\nCK,85.41,1.73,3\nDT,92.60,,3\n")
+    assert field_lsd([str(summ), "--group", "treatment", "--summary", "m:sd", "--n", "n",
+                      "--out", str(tmp_path / "e")]) == 2
+    assert "summ.csv:3: column 'sd' is empty: a mean of several replicates needs its sd" in \
+        capsys.readouterr().err
+
+
+def test_treatments_of_one_repeated_value_do_not_differ(field_lsd, tmp_path, capsys):
+    """92.6 in 3 plots and in 7: the means differ by one ulp (92.6 * 3 / 3), which with no
+    scatter was read as F 8.0, p 0.022 and letters b / a (helper review, 2026-12-25 c)."""
+    csv = tmp_path / "zv.csv"
+    csv.write_text("treatment,burial_pct\n" + "CK,92.6\n" * 3 + "DT,92.6\n" * 7 + "RT,95.0\n" * 3)
+    assert field_lsd([str(csv), "--group", "treatment", "--response", "burial_pct",
+                      "--out", str(tmp_path / "o")]) == 0
+    s = pd.read_csv(tmp_path / "o" / "lsd_burial_pct.csv").set_index("treatment")
+    assert s["letter"].to_dict() == {"CK": "b", "DT": "b", "RT": "a"}
+    assert (s.loc[["CK", "DT"], "sd"] == 0).all()
+    two = tmp_path / "two.csv"
+    two.write_text("treatment,burial_pct\n" + "CK,92.6\n" * 3 + "DT,92.6\n" * 7)
+    assert field_lsd([str(two), "--group", "treatment", "--response", "burial_pct",
+                      "--out", str(tmp_path / "t")]) == 0
+    s = json.loads((tmp_path / "t" / "summary.json").read_text())["indicators"]["burial_pct"]
+    assert s["F"] is None or s["F"] != s["F"]         # NaN (JSON null)
+    assert [t["letter"] for t in s["treatments"]] == ["a", "a"]

@@ -2,6 +2,7 @@
 import doctest
 
 import numpy as np
+import pandas as pd
 import pytest
 from scipy import stats
 
@@ -212,3 +213,10 @@ def test_relative_change_checks_text():
     assert fs.relative_change([1.0, 2.0], [1.5, 1.0]).tolist() == [50.0, -50.0]
     with pytest.raises(ValueError, match="^a "):
         fs.relative_change(0.0, 1.0)
+
+
+def test_surface_flatness_of_a_dataframe_reads_its_rows():
+    """A DataFrame of traverses (rows) gives what its array gives; iterating it had given the
+    column labels' sd (1.29 here instead of 1.47)."""
+    a = np.array([[10, 12, 11, 13], [20, 25, 22, 21], [5, 6, 5, 7.0]])
+    assert fs.surface_flatness(pd.DataFrame(a)) == pytest.approx(fs.surface_flatness(a))
