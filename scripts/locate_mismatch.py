@@ -58,8 +58,12 @@ def main(argv=None):
             raise ValueError(f"--csv {a.csv}: no folder {Path(a.csv).parent}")
         if not 0 <= a.decimals <= 12:
             raise ValueError(f"--decimals {a.decimals}: must be in 0 .. 12")
-        sim = mismatch.read_runs(a.sim, a.factors, a.response)
-        ref = mismatch.read_runs(a.ref, a.factors, ref_response)
+        sim = mismatch.read_runs(a.sim, a.factors, a.response, positive=a.scale == "log")
+        ref = mismatch.read_runs(a.ref, a.factors, ref_response, positive=a.scale == "log")
+        for col, points in mismatch.hidden_factors(sim, ref, a.factors, a.decimals).items():
+            print(f"warning: {a.ref}: column '{col}' varies among the rows of {points} design "
+                  f"point(s) of --factors {' '.join(a.factors)}, which are averaged as "
+                  f"replicates: a factor left out? (give --factors ... {col})", file=sys.stderr)
         pairs = mismatch.paired(sim, ref, a.factors, a.response, ref_response, a.decimals)
         if pairs.attrs["unpaired_sim_runs"]:
             print(f"note: {a.sim}: {pairs.attrs['unpaired_sim_runs']} run(s) at design points "

@@ -41,6 +41,7 @@ def read(path, name=None):
         raise ValueError(f"{where}: cannot read ({exc.strerror or exc})") from None
     if isinstance(raw, str):
         raw = raw.encode()
+    _check_encoding(raw, where)
     _check_fields(raw, where)
     try:
         df = pd.read_csv(io.BytesIO(raw), skipinitialspace=True, skip_blank_lines=False,
@@ -55,6 +56,26 @@ def read(path, name=None):
     df.index = range(2, 2 + len(df))
     blank = (df == "").all(axis=1)
     return df[~blank], raw
+
+
+def _check_encoding(raw, where):
+    r"""A file that is not UTF-8 text (a UTF-16 or GBK export of a spreadsheet) is one line
+    naming the line and what to do.
+
+    >>> _check_encoding("t,x\n0,\u4e2d\n".encode("gbk"), "f.csv")
+    Traceback (most recent call last):
+    ValueError: f.csv:2: not UTF-8 text (byte 0xd6): save the file as UTF-8 (a spreadsheet's 'CSV UTF-8'); GBK or other code pages are not read
+    """
+    if raw.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise ValueError(f"{where}: UTF-16 text: save the file as UTF-8 (a spreadsheet's "
+                         "'CSV UTF-8')")
+    try:
+        raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        raise ValueError(f"{where}:{line}: not UTF-8 text (byte 0x{raw[exc.start]:02x}): save the "
+                         "file as UTF-8 (a spreadsheet's 'CSV UTF-8'); GBK or other code pages "
+                         "are not read") from None
 
 
 def _check_fields(raw, where):

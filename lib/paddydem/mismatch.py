@@ -140,13 +140,15 @@ def points(pairs, factors):
     return out
 
 
-def read_runs(path, factors, response):
+def read_runs(path, factors, response, positive=False):
     """DataFrame (the factors and the response as floats, one row per run, indexed by its line
     in the file) of a CSV file or a study folder (its ``responses.csv``, joined with
     ``design_coded.csv`` on ``description`` for the coded factors). Read by
     :mod:`paddydem.csvinput` (one-line errors naming the file, line and column). Left out, and
-    named on stderr: rows whose ``status`` column (a study's) is not 'ok', and rows without a
-    response."""
+    named on stderr: rows whose ``status`` column (a study's) is not 'ok' (any case), and rows
+    without a response. ``positive``: a response <= 0 is an error naming its line (the log
+    scale; a 0 written for a missing value would otherwise be averaged into a point).
+    ``attrs["others"]``: the file's other numeric columns (:func:`hidden_factors`)."""
     path = Path(path)
     if path.is_dir():
         resp, coded = path / "responses.csv", path / "design_coded.csv"
@@ -170,8 +172,10 @@ def read_runs(path, factors, response):
         df, _ = csvinput.read(path)
         where = path
     csvinput.require(df, [*factors, response], where)
+    if response in factors:
+        raise ValueError(f"{where}: column '{response}' is given as a factor and as the response")
     if "status" in df.columns:
-        bad = df["status"] != "ok"
+        bad = df["status"].astype(str).str.strip().str.lower() != "ok"
         if bad.any():
             print(f"note: {where}: {int(bad.sum())} run(s) whose status is not 'ok' left out "
                   f"(line(s) {', '.join(map(str, df.index[bad]))})", file=sys.stderr)
@@ -182,7 +186,42 @@ def read_runs(path, factors, response):
     if gone.any():
         print(f"note: {where}: {int(gone.sum())} row(s) without {response} left out (line(s) "
               f"{', '.join(map(str, out.index[gone]))})", file=sys.stderr)
-    return out[~gone]
+    out = out[~gone]
+    if positive and (out[response] <= 0).any():
+        line = int(out.index[np.flatnonzero((out[response] <= 0).to_numpy())[0]])
+        raise ValueError(f"{where}:{line}: column '{response}' = {out[response][line]:g}: the log "
+                         "scale needs a positive response (a missing value: leave the cell "
+                         "empty; else --scale diff)")
+    others = df.loc[out.index, [c for c in df.columns if c not in (*factors, response)]]
+    out.attrs["others"] = others.apply(pd.to_numeric, errors="coerce").dropna(axis=1, how="all")
+    return out
+
+
+def hidden_factors(sim, ref, factors, decimals=6, max_levels=5):
+    """Columns that look like a factor left out of ``factors``: numeric in both tables
+    (``attrs["others"]`` of :func:`read_runs`), with at most ``max_levels`` values among the
+    runs (a design factor, not a run order), and varying among the reference rows of one
+    design point, which :func:`paired` would average as replicates. Returns
+    {column: number of such points}.
+
+    >>> sim = pd.DataFrame({"A": [-1.0, 1.0]}); ref = pd.DataFrame({"A": [-1.0, -1.0, 1.0]})
+    >>> sim.attrs["others"] = pd.DataFrame({"C": [-1.0, 1.0]})
+    >>> ref.attrs["others"] = pd.DataFrame({"C": [-1.0, 1.0, 1.0]}, index=ref.index)
+    >>> hidden_factors(sim, ref, ["A"])
+    {'C': 1}
+    """
+    so, ro = sim.attrs.get("others"), ref.attrs.get("others")
+    if so is None or ro is None:
+        return {}
+    out = {}
+    keys = [ref[f].round(decimals) for f in factors]
+    for c in [c for c in ro.columns if c in so.columns]:
+        if so[c].nunique() > max_levels:
+            continue
+        spread = ro[c].groupby(keys).nunique()
+        if (spread > 1).any():
+            out[c] = int((spread > 1).sum())
+    return out
 
 
 def design_terms(data, factors, model="linear"):

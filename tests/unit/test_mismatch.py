@@ -216,3 +216,30 @@ def test_decimals_pair_a_papers_rounded_axial_points():
     assert len(mismatch.paired(sim, ref, ["A"], "P")) == 4
     p = mismatch.paired(sim, ref, ["A"], "P", decimals=2)
     assert len(p) == 6 and p.attrs["unpaired_ref_points"] == 0
+
+
+def test_a_zero_reference_replicate_and_a_hidden_factor_are_named(load_script, tmp_path, capsys):
+    """On the log scale a 0 written for a missing replicate was averaged into its point (the
+    -5.9 % offset read -0.7 %); a factor left out of --factors pooled distinct points as
+    'replicates' without a word; a factor given as the response and an 'OK' status were taken
+    (helper review, 2026-12-25 c)."""
+    lm = load_script("locate_mismatch")
+    sim, ref = study(np.random.default_rng(3), lambda A, B, C: 0.0 * A - 0.06)
+    s_csv, r_csv = tmp_path / "sim.csv", tmp_path / "ref.csv"
+    sim.to_csv(s_csv, index=False)
+    zero = pd.concat([ref, ref[(ref[FACTORS] == 0).all(axis=1)].iloc[:1].assign(P=0.0)])
+    zero.to_csv(r_csv, index=False)
+    base = [str(s_csv), str(r_csv), "--response", "P", "--factors"]
+    assert lm.main(base + FACTORS) == 2
+    err = capsys.readouterr().err
+    assert f"ref.csv:{len(zero) + 1}: column 'P' = 0: the log scale needs a positive response" in err
+    ref.to_csv(r_csv, index=False)
+    assert lm.main(base + ["A", "B"]) == 0
+    err = capsys.readouterr().err
+    assert "column 'C' varies among the rows of" in err and "a factor left out?" in err
+    assert lm.main(base + FACTORS) == 0
+    assert "a factor left out?" not in capsys.readouterr().err
+    assert lm.main([str(s_csv), str(r_csv), "--response", "A", "--factors", *FACTORS]) == 2
+    assert "is given as a factor and as the response" in capsys.readouterr().err
+    sim.assign(status="OK").to_csv(s_csv, index=False)
+    assert mismatch.read_runs(s_csv, FACTORS, "P").shape[0] == len(sim)
