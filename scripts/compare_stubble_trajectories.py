@@ -4,7 +4,7 @@ of every trajectory and Spearman rank correlation per recorded trajectory.
     /usr/bin/python3 scripts/compare_stubble_trajectories.py out/<study>/runs/<run> REC.csv [REC.csv ...]
         [--throw-height 0.05] [--bury-depth 0.01] [--align start|onset|run]
         [--onset-distance 0.01] [--recorded-t0 S] [--recorded-z-origin bin|surface]
-        [--recorded-x-frame bin|machine] [--recorded-x-sign 1|-1] [--start-tolerance 0.1] [--out DIR]
+        [--recorded-x-frame bin|machine] [--recorded-x-sign 1|-1] [--start-tolerance 0.15] [--out DIR]
 
 A recorded trajectory is a CSV with columns t, x, z, units in the header (t_ms, x [mm], z (cm),
 ...; ``paddydem.trajectories.load_recordings``), optionally a track column (id, track, stubble,
@@ -16,8 +16,10 @@ scaled); ``--recorded-x-frame machine`` reads x seen from the tiller (a camera o
 and adds the run's forward_speed x time; ``--recorded-x-sign -1`` reads an x that points against
 the run's travel (a camera on the other side of the bin). A recording must start where the
 simulated stubbles do, on the soil surface: one whose first height lies more than
-``--start-tolerance`` [m] outside their first heights is refused, naming the likely cause (mm or
-cm without a unit in the header, or the wrong z origin).
+``--start-tolerance`` [m] (0.15) outside their first heights (with ``--align run``: theirs at
+its first time) is refused, naming the likely cause (mm or cm without a unit in the header, or
+the wrong z origin); the simulated z is the stubble clump's centre of mass, ~14 mm under the
+surface at rest. A recording whose first frames were lost is not checked.
 
 Clocks (``--align``): ``start`` (default) counts both from their first sample, so a video must
 start when the run does; ``onset`` matches the times at which each stubble first moves
@@ -77,9 +79,9 @@ def main(argv=None):
                     "forward_speed x time is then added")
     ap.add_argument("--recorded-x-sign", type=int, choices=(1, -1), default=1,
                     help="-1: the recordings' x points against the run's travel (x is negated)")
-    ap.add_argument("--start-tolerance", type=float, default=0.1,
+    ap.add_argument("--start-tolerance", type=float, default=0.15,
                     help="how far [m] a recording's first height may lie outside the simulated "
-                    "stubbles' first heights")
+                    "stubbles' first heights (theirs are the clumps' centres of mass)")
     ap.add_argument("--align", choices=trajectories.ALIGN, default="start",
                     help="how the clocks are matched: both from their first sample (default), "
                     "both from their motion onset (a video started any time before the strike), "
@@ -140,7 +142,13 @@ def main(argv=None):
             for name, tr in trajectories.load_recordings(p, z_origin=z0).items():
                 if name in recorded:
                     raise ValueError(f"{p}: trajectory name {name!r} given twice (rename a file)")
-                problem = trajectories.start_height_problem(sim, tr, args.start_tolerance)
+                # on the run's clock a recording may start mid-flight: checked against the
+                # simulated heights at its first time
+                at = (float(tr["t"].iloc[0]) + (args.recorded_t0 or 0.0)
+                      if args.align == "run" else None)
+                problem = trajectories.start_height_problem(
+                    sim, tr, float(z_surface), args.recorded_z_origin == "surface",
+                    args.start_tolerance, at_time=at)
                 if problem:
                     raise ValueError(f"{p}: {name}: {problem} (or widen --start-tolerance)")
                 if args.recorded_t0 is not None:

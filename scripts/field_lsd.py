@@ -129,6 +129,9 @@ def analyse(df, path, group, responses, summaries, n, alpha, protected):
         tr = treatment[keep].tolist()
         if len(tr) < 2:
             raise ValueError(f"{path}: columns '{mcol}' / '{scol}': fewer than 2 treatments with values")
+        if int(ns[keep].sum()) - len(tr) < 1:
+            raise ValueError(f"{path}: columns '{mcol}' / '{scol}': single plots only (n 1 each) "
+                             "leave no error degree of freedom")
         s, p = fieldstats.lsd_from_summary(m[keep].tolist(), sd[keep].fillna(0.0).tolist(),
                                            [int(x) for x in ns[keep]], alpha=alpha, names=tr,
                                            descending=not asc, protected=protected)

@@ -66,9 +66,10 @@ def _check_encoding(raw, where):
     Traceback (most recent call last):
     ValueError: f.csv:2: not UTF-8 text (byte 0xd6): save the file as UTF-8 (a spreadsheet's 'CSV UTF-8'); GBK or other code pages are not read
     """
-    if raw.startswith((b"\xff\xfe", b"\xfe\xff")):
-        raise ValueError(f"{where}: UTF-16 text: save the file as UTF-8 (a spreadsheet's "
-                         "'CSV UTF-8')")
+    if raw.startswith((b"\xff\xfe", b"\xfe\xff")) or b"\x00" in raw:
+        # a byte-order mark, or the NUL bytes of UTF-16 text without one
+        raise ValueError(f"{where}: UTF-16 (or other wide) text: save the file as UTF-8 (a "
+                         "spreadsheet's 'CSV UTF-8')")
     try:
         raw.decode("utf-8")
     except UnicodeDecodeError as exc:

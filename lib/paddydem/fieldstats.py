@@ -99,10 +99,6 @@ def _groups_arrays(groups):
     return names, arrays
 
 
-#: relative size of a difference that is rounding, not data (64 ulp)
-_ROUNDING = 64 * np.finfo(float).eps
-
-
 def oneway_anova(groups=None, *, means=None, sds=None, ns=None, names=None):
     """One-way ANOVA, from raw ``groups`` (dict name -> values) or from ``means``/``sds``/``ns``.
 
@@ -126,9 +122,6 @@ def oneway_anova(groups=None, *, means=None, sds=None, ns=None, names=None):
         m = np.array([a[0] if np.ptp(a) == 0 else a.mean() for a in arrays])
         n = np.array([a.size for a in arrays])
         ss_err = float(sum(((a - mi) ** 2).sum() for a, mi in zip(arrays, m)))
-        # sums of squares at rounding level are none (the same ulp, squared)
-        if ss_err <= n.sum() * (_ROUNDING * np.abs(np.concatenate(arrays)).max()) ** 2:
-            ss_err = 0.0
         if len(arrays) < 2:
             raise ValueError("groups must hold at least 2 treatments (got %d)" % len(arrays))
         if n.sum() - len(arrays) < 1:
@@ -141,9 +134,8 @@ def oneway_anova(groups=None, *, means=None, sds=None, ns=None, names=None):
         ss_err = float(((n - 1) * s ** 2).sum())
     k, N = m.size, int(n.sum())
     grand = float((n * m).sum() / N)
-    ss_tr = float((n * (m - grand) ** 2).sum())
-    if np.ptp(m) <= _ROUNDING * np.abs(m).max():
-        ss_tr = 0.0
+    # equal means have no treatment sum of squares, whatever the grand mean's last bit
+    ss_tr = 0.0 if np.ptp(m) == 0 else float((n * (m - grand) ** 2).sum())
     df_tr, df_err = k - 1, N - k
     ms_tr, mse = ss_tr / df_tr, ss_err / df_err
     if mse > 0:
@@ -217,8 +209,6 @@ def _lsd(names, m, sd, n, anova, alpha, descending, protected):
         for j in range(i + 1, k):
             se = np.sqrt(mse * (1.0 / n[i] + 1.0 / n[j]))
             diff = float(m[i] - m[j])
-            if abs(diff) <= _ROUNDING * max(abs(m[i]), abs(m[j])):
-                diff = 0.0                     # rounding in the means, not a difference
             lsd = t_crit * se
             if se > 0:
                 p = float(2 * stats.t.sf(abs(diff) / se, df_err))

@@ -197,12 +197,19 @@ def read_runs(path, factors, response, positive=False):
     return out
 
 
+#: columns that tell replicates apart, never a design factor (:func:`hidden_factors`; a
+#: study's ``p.`` prefix and any case allowed)
+REPLICATE_COLUMNS = ("seed", "run", "run_order", "std", "std_order", "order", "rep",
+                     "replicate", "repeat", "block", "plot", "id", "description")
+
+
 def hidden_factors(sim, ref, factors, decimals=6, max_levels=5):
     """Columns that look like a factor left out of ``factors``: numeric in both tables
-    (``attrs["others"]`` of :func:`read_runs`), with at most ``max_levels`` values among the
-    runs (a design factor, not a run order), and varying among the reference rows of one
-    design point, which :func:`paired` would average as replicates. Returns
-    {column: number of such points}.
+    (``attrs["others"]`` of :func:`read_runs`), with at most ``max_levels`` values in each (a
+    design factor, not a run order), varying among the reference rows of one design point,
+    which :func:`paired` would average as replicates. A study's results (``r.*``) and the
+    columns that tell replicates apart (:data:`REPLICATE_COLUMNS`: a seed, a run number) are
+    no factors. Returns {column: number of such points}.
 
     >>> sim = pd.DataFrame({"A": [-1.0, 1.0]}); ref = pd.DataFrame({"A": [-1.0, -1.0, 1.0]})
     >>> sim.attrs["others"] = pd.DataFrame({"C": [-1.0, 1.0]})
@@ -216,7 +223,9 @@ def hidden_factors(sim, ref, factors, decimals=6, max_levels=5):
     out = {}
     keys = [ref[f].round(decimals) for f in factors]
     for c in [c for c in ro.columns if c in so.columns]:
-        if so[c].nunique() > max_levels:
+        base = str(c).lower().removeprefix("p.").strip()
+        if (str(c).startswith("r.") or base in REPLICATE_COLUMNS
+                or max(so[c].nunique(), ro[c].nunique()) > max_levels):
             continue
         spread = ro[c].groupby(keys).nunique()
         if (spread > 1).any():

@@ -964,8 +964,8 @@ def _fmt_p(p):
     4 would round it onto the 0.05 or 0.1 line the verdicts read, so that the printed value
     and its verdict agree.
 
-    >>> _fmt_p(0.04996), _fmt_p(0.0312), _fmt_p(0.100004), _fmt_p(3e-6)
-    ('0.04996', '0.0312', '0.100004', '< 0.0001')
+    >>> _fmt_p(0.04996), _fmt_p(0.0312), _fmt_p(0.100004), _fmt_p(3e-6), _fmt_p(0.049999999999)
+    ('0.04996', '0.0312', '0.100004', '< 0.0001', '0.049999999999')
     """
     if p is None or (isinstance(p, float) and math.isnan(p)):
         return ""
@@ -975,7 +975,7 @@ def _fmt_p(p):
         text = f"{p:.{digits}f}"
         if not any(float(text) == line and p != line for line in (0.05, 0.1)):
             return text
-    return f"{p:.4g}"
+    return repr(float(p))            # the shortest text that reads back as p
 
 
 def _fmt_num(v, digits):

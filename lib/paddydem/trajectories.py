@@ -312,50 +312,100 @@ def spearman(simulated, recorded, align="start", onset_distance=0.01):
             "t_shift_s": float(shift)}
 
 
-def start_height_problem(simulated, recorded, tolerance=0.1):
-    """Why a recording's first height cannot be the run's, or None: the first z of the
-    recording lies more than ``tolerance`` [m] outside the first heights of the simulated
-    stubbles (every stubble starts on the soil surface, so a video tracked before the strike
-    starts there too). It catches lengths in mm or cm without a unit in the header, and heights
-    measured from the surface read in the bin frame (or the other way round), which would
-    otherwise give a scenario, and a pairing, from the wrong heights.
+def start_height_problem(simulated, recorded, z_surface, from_surface=False, tolerance=0.15,
+                         at_time=None):
+    """Why a recording's first height cannot be the run's, or None.
+
+    The first z of ``recorded`` (in the bin frame: ``z_surface`` [m] already added if
+    ``from_surface``) is compared with the simulated stubbles' heights: their first ones (every
+    stubble starts on the soil surface, so a video tracked before the strike starts there
+    too), or, with ``at_time`` (the recording's first time on the run's clock, ``--align
+    run``), theirs at that time. More than ``tolerance`` [m] outside their range is a problem,
+    named with its likely cause: lengths in mm or cm without a unit in the header, or heights
+    from the surface read in the bin frame (or the other way round), which would otherwise give
+    a scenario and a pairing from the wrong heights. The simulated z is the stubble clump's
+    centre of mass (~14 mm under the surface at rest): a marker on the stem sits higher, hence
+    the tolerance. A recording whose first frames were lost is not checked (its first kept
+    frame may be in flight).
 
     >>> sim = {"s": pd.DataFrame({"t": [0.0, 1.0], "x": [0.5, 0.4], "z": [0.22, 0.1]})}
-    >>> start_height_problem(sim, pd.DataFrame({"t": [0, 1], "x": [0.5, 0.4], "z": [0.23, 0.1]}))
-    >>> start_height_problem(sim, pd.DataFrame({"t": [0, 1], "x": [0.5, 0.4], "z": [230.0, 100.0]}))
-    'first height 230 m, the simulated stubbles start at 0.22 m: lengths in mm or cm? name the unit in the header (z_mm, z [cm])'
+    >>> rec = lambda z: pd.DataFrame({"t": [0, 1], "x": [0.5, 0.4], "z": z})
+    >>> start_height_problem(sim, rec([0.23, 0.1]), 0.23)
+    >>> start_height_problem(sim, rec([230.0, 100.0]), 0.23)
+    'first height 230 m, the simulated stubbles start at 0.22 m: in mm? name the unit in the header (z_mm)'
+    >>> start_height_problem(sim, rec([0.23 + 5.0, 0.1]), 0.23, from_surface=True)
+    'first height 5.23 m, the simulated stubbles start at 0.22 m: in mm? name the unit in the header (z_mm)'
+    >>> start_height_problem(sim, rec([0.0, 0.1]), 0.23)
+    'first height 0 m, the simulated stubbles start at 0.22 m: heights measured from the soil surface? give --recorded-z-origin surface'
     """
-    z0 = np.array([float(tr["z"].iloc[0]) for tr in simulated.values()])
-    lo, hi = float(z0.min()), float(z0.max())
-    z = float(recorded["z"].iloc[0])
-    if lo - tolerance <= z <= hi + tolerance:
+    t = recorded["t"].to_numpy(float)
+    if recorded.attrs.get("t_first", t[0]) < t[0]:
         return None
-    span = f"{lo:.3g} m" if hi - lo < 5e-4 else f"{lo:.3g}-{hi:.3g} m"
-    if abs(z) > 20 * max(abs(hi), 0.05):
-        hint = "lengths in mm or cm? name the unit in the header (z_mm, z [cm])"
-    elif z < lo:
-        hint = "heights measured from the soil surface? give --recorded-z-origin surface"
+    if at_time is None:
+        ref = [float(tr["z"].iloc[0]) for tr in simulated.values()]
+        what = "start at"
     else:
-        hint = ("heights in the bin frame read as from the surface? leave out "
-                "--recorded-z-origin surface")
-    return f"first height {z:.4g} m, the simulated stubbles start at {span}: {hint}"
+        ref = [float(np.interp(at_time, tr["t"], tr["z"])) for tr in simulated.values()
+               if tr["t"].iloc[0] <= at_time <= tr["t"].iloc[-1]]
+        what = f"stand at {at_time:.4g} s at"
+        if not ref:
+            return None                   # no simulated stubble then: the clocks say why
+    lo, hi = min(ref), max(ref)
+
+    def fits(height):
+        return lo - tolerance <= height <= hi + tolerance
+
+    z = float(recorded["z"].iloc[0])
+    if fits(z):
+        return None
+    origin = z_surface if from_surface else 0.0
+    other = z_surface - origin             # the other origin's offset
+    flag = ("heights measured from the soil surface? give --recorded-z-origin surface"
+            if not from_surface else "heights in the bin frame? leave out --recorded-z-origin surface")
+
+    # each explanation gives a first height; the one nearest the simulated stubbles' wins
+    # (the plainer on a tie: a unit, then the origin, then both). Another unit is offered only
+    # for a value that cannot be metres (>= 1 m from its origin in a bin ~0.3 m deep): scaled
+    # by 1/100, any small value lands near the surface, which is no evidence
+    centre = 0.5 * (lo + hi)
+    units = (("mm", 1e-3), ("cm", 1e-2)) if abs(z - origin) >= 1.0 else ()
+    explain = []
+    for unit, scale in units:
+        explain.append(((z - origin) * scale + origin,
+                        f"in {unit}? name the unit in the header (z_{unit})"))
+    explain.append((z - origin + other, flag))
+    for unit, scale in units:
+        explain.append(((z - origin) * scale + other,
+                        f"in {unit}, and {flag.split('? ')[0]}? name the unit in the header "
+                        f"(z_{unit}) and {flag.split('? ')[1]}"))
+    fitting = [(abs(h - centre), i, text) for i, (h, text) in enumerate(explain) if fits(h)]
+    if fitting:
+        hint = min(fitting)[2]
+    else:
+        hint = ("check the recording's unit and z origin (the simulated z is the stubble "
+                "clump's centre of mass)")
+    span = f"{lo:.3g} m" if hi - lo < 5e-4 else f"{lo:.3g}-{hi:.3g} m"
+    return f"first height {z:.4g} m, the simulated stubbles {what} {span}: {hint}"
 
 
-def caveats(recorded, simulated=None, rho=None, align="start", end_speed=0.2):
+def caveats(recorded, simulated=None, rho=None, align="start", end_speed=0.2, z_surface=None):
     """What to know about one pairing, as a list of short texts (empty: nothing):
 
     * the recording ends while the stubble still moves faster than ``end_speed`` [m/s] over
-      its last 0.05 s (at least 2 frames): its scenario is read from a last frame in motion;
+      its last 0.05 s (at least 2 frames): its scenario is read from a last frame in motion
+      (in flight if it is above ``z_surface`` [m]);
     * ``rho`` given (:func:`spearman` of it with ``simulated``): recorded frames that lie
       outside the simulated span after the shift (left out of rho);
     * the partner does not move over the common times (its rho say nothing);
     * ``rho_x`` < -0.5: x runs against the run's travel (a mirrored camera);
-    * ``align`` 'start' and a recording whose clock does not start at 0.
+    * ``align`` 'start' and a recording whose clock does not start at 0;
+    * frames lost before its first kept one: its rise (and so its scenario) counts from there,
+      and its start height was not checked (:func:`start_height_problem`).
 
     >>> t = np.linspace(0.0, 0.3, 31)
     >>> flying = pd.DataFrame({"t": t, "x": 0.5 - t, "z": 0.22 + 2 * t})
-    >>> caveats(flying)
-    ['ends moving at 2.24 m/s: its scenario is read from a last frame in flight']
+    >>> caveats(flying, z_surface=0.22)
+    ['ends moving at 2.24 m/s, in flight: its scenario is read from its last frame']
     """
     out = []
     t = recorded["t"].to_numpy(float)
@@ -366,8 +416,12 @@ def caveats(recorded, simulated=None, rho=None, align="start", end_speed=0.2):
         speed = float(np.hypot(recorded["x"].iloc[-1] - recorded["x"].iloc[last],
                                recorded["z"].iloc[-1] - recorded["z"].iloc[last]) / dt)
         if speed > end_speed:
-            out.append(f"ends moving at {speed:.3g} m/s: its scenario is read from a last frame "
-                       "in flight")
+            where = ""
+            if z_surface is not None:
+                where = (", in flight" if recorded["z"].iloc[-1] > z_surface
+                         else ", under the surface")
+            out.append(f"ends moving at {speed:.3g} m/s{where}: its scenario is read from its "
+                       "last frame")
     if rho is not None and simulated is not None and np.isfinite(rho.get("t_shift_s", np.nan)):
         shifted = t + rho["t_shift_s"]
         ts = simulated["t"].to_numpy(float)
@@ -380,6 +434,10 @@ def caveats(recorded, simulated=None, rho=None, align="start", end_speed=0.2):
         if np.isfinite(rho["rho_x"]) and rho["rho_x"] < -0.5:
             out.append(f"rho_x {rho['rho_x']:.2f}: x runs against the run's travel (a mirrored "
                        "view? --recorded-x-sign -1)")
+    t_first = recorded.attrs.get("t_first", t[0])
+    if t_first < t[0]:
+        out.append(f"tracked from {t[0]:.4g} s, its frames from {t_first:.4g} s lost: its rise "
+                   "(and scenario) counts from there")
     if align == "start":
         t0 = clock_start(recorded)
         if abs(t0) > 1e-9:
@@ -411,7 +469,7 @@ def compare_scenarios(simulated, recorded, z_surface, align="start", onset_dista
     >>> table.loc[0, ["scenario", "n", "note"]].tolist()
     ['not_buried', 0, 'no simulated stubble is not_buried (simulated: thrown 1)']
     >>> table.loc[0, "caveat"]
-    'ends moving at 0.873 m/s: its scenario is read from a last frame in flight'
+    'ends moving at 0.873 m/s, in flight: its scenario is read from its last frame'
     
     """
     sim_class = {k: classify(v, z_surface, **kw) for k, v in simulated.items()}
@@ -435,7 +493,8 @@ def compare_scenarios(simulated, recorded, z_surface, align="start", onset_dista
         row.update(best[1] if best else {"rho_x": np.nan, "rho_z": np.nan, "rho_xz": np.nan,
                                          "n": 0, "t_shift_s": np.nan})
         row["caveat"] = "; ".join(caveats(rec, simulated[best[0]] if best else None,
-                                          best[1] if best else None, align))
+                                          best[1] if best else None, align,
+                                          z_surface=z_surface))
         if best is not None:
             row["note"] = ""
         elif scen not in counts:

@@ -177,6 +177,10 @@ def test_a_single_plot_and_an_unmeasured_treatment_in_a_summary(field_lsd, tmp_p
     assert [t["letter"] for t in s["treatments"]] == [t["letter"] for t in r["treatments"]]
     assert s["left_out"] == ["NT"] and s["treatments"][1]["sd"] is None
     assert "Left out (no mean in the table): NT." in (tmp_path / "s" / "report.md").read_text()
+    summ.write_text("treatment,m,sd,n\nCK,85.41,,1\nDT,92.60,,1\n")
+    assert field_lsd([str(summ), "--group", "treatment", "--summary", "m:sd", "--n", "n",
+                      "--out", str(tmp_path / "one")]) == 2
+    assert "summ.csv: columns 'm' / 'sd': single plots only" in capsys.readouterr().err
     summ.write_text("treatment,m,sd,n\nCK,85.41,1.73,3\nDT,92.60,,3\n")
     assert field_lsd([str(summ), "--group", "treatment", "--summary", "m:sd", "--n", "n",
                       "--out", str(tmp_path / "e")]) == 2

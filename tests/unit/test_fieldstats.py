@@ -220,3 +220,14 @@ def test_surface_flatness_of_a_dataframe_reads_its_rows():
     column labels' sd (1.29 here instead of 1.47)."""
     a = np.array([[10, 12, 11, 13], [20, 25, 22, 21], [5, 6, 5, 7.0]])
     assert fs.surface_flatness(pd.DataFrame(a)) == pytest.approx(fs.surface_flatness(a))
+
+
+def test_a_tiny_genuine_difference_far_from_zero_is_kept():
+    """No rounding tolerance hides data: 1e12 + 0.001.. against 1e12 + 0.011.. differ (F ~150);
+    constant treatments at 1e12 and 1e12 + 0.01 differ for certain (F inf)."""
+    g = {"CK": 1e12 + np.array([0.001, 0.002, 0.003]), "DT": 1e12 + np.array([0.011, 0.012, 0.013])}
+    assert fs.oneway_anova(g)["F"] > 100 and fs.lsd_letters(g)[0]["letter"].tolist() == ["b", "a"]
+    c = {"CK": [1e12] * 3, "DT": [1e12 + 0.01] * 3}
+    assert fs.oneway_anova(c)["F"] == np.inf
+    same = {"CK": [92.6] * 3, "DT": [92.6] * 7}
+    assert np.isnan(fs.oneway_anova(same)["F"]) and fs.lsd_letters(same)[0]["letter"].tolist() == ["a", "a"]

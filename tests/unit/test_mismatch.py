@@ -243,3 +243,15 @@ def test_a_zero_reference_replicate_and_a_hidden_factor_are_named(load_script, t
     assert "is given as a factor and as the response" in capsys.readouterr().err
     sim.assign(status="OK").to_csv(s_csv, index=False)
     assert mismatch.read_runs(s_csv, FACTORS, "P").shape[0] == len(sim)
+
+
+def test_two_study_folders_with_seeds_raise_no_left_out_factor_warning(load_script, capsys):
+    """Two frozen tillage studies: their centre replicates differ in the packing seed and in
+    results that follow it (r.n_soil, ...), which are no factors (helper review 2026-12-25 c:
+    six false warnings)."""
+    from paddydem import paths
+    lm = load_script("locate_mismatch")
+    til = paths.ROOT / "data" / "tillage"
+    assert lm.main([str(til / "heavy_straw_study_2026-12-21"), str(til / "standard_study_2026-12-16_closed_fd13"),
+                    "--factors", *FACTORS, "--response", "r.power_total_0.9m_kW"]) == 0
+    assert "a factor left out?" not in capsys.readouterr().err

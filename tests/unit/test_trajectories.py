@@ -363,11 +363,28 @@ def test_recordings_a_researcher_gets_wrong_are_named_not_scored(tmp_path, capsy
 
 
 def test_start_height_check_names_the_likely_cause():
-    sim = {"s1": thrown().assign(z=lambda d: d["z"] + 0.22)}        # starts at 0.23 m
-    rec = thrown().assign(z=lambda d: d["z"] + 0.22)
-    assert tj.start_height_problem(sim, rec) is None
-    assert "from the soil surface" in tj.start_height_problem(sim, thrown())
+    """The hint follows the flag given (helper review 2026-12-25 c: it said 'leave out
+    --recorded-z-origin surface' when the flag was never given); a recording on the run's clock
+    is checked at its own first time, and one whose first frames were lost is not checked."""
+    z_surface = 0.22
+    sim = {"s1": thrown().assign(z=lambda d: d["z"] + z_surface)}     # starts at 0.23 m
+    rec = thrown().assign(z=lambda d: d["z"] + z_surface)
+    assert tj.start_height_problem(sim, rec, z_surface) is None
+    assert "give --recorded-z-origin surface" in tj.start_height_problem(sim, thrown(), z_surface)
     assert "leave out --recorded-z-origin" in tj.start_height_problem(
-        sim, rec.assign(z=rec["z"] + 0.22))
-    assert "mm or cm" in tj.start_height_problem(sim, rec.assign(z=rec["z"] * 100))
-    assert tj.start_height_problem(sim, thrown(), tolerance=0.3) is None
+        sim, rec.assign(z=rec["z"] + z_surface), z_surface, from_surface=True)
+    # the stem tip 0.3 m above the start: no unit or origin explains it
+    tip = tj.start_height_problem(sim, rec.assign(z=rec["z"] + 0.3), z_surface)
+    assert "check the recording's unit and z origin" in tip and "leave out" not in tip
+    # cm from the surface with the flag given: the unit, not the flag
+    cm = thrown().assign(z=lambda d: d["z"] * 100 + z_surface)
+    assert "in cm? name the unit" in tj.start_height_problem(sim, cm, z_surface, from_surface=True)
+    assert "in mm? name the unit" in tj.start_height_problem(sim, rec.assign(z=rec["z"] * 1000),
+                                                             z_surface)
+    assert tj.start_height_problem(sim, thrown(), z_surface, tolerance=0.3) is None
+    # tracked from mid-flight, on the run's clock: checked against the simulation then
+    late = rec.iloc[15:].reset_index(drop=True)       # 0.18 m up
+    assert tj.start_height_problem(sim, late, z_surface) is not None
+    assert tj.start_height_problem(sim, late, z_surface, at_time=float(late["t"].iloc[0])) is None
+    late.attrs["t_first"] = 0.0                       # its first 15 frames were lost
+    assert tj.start_height_problem(sim, late, z_surface) is None
