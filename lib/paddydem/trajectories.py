@@ -470,7 +470,6 @@ def compare_scenarios(simulated, recorded, z_surface, align="start", onset_dista
     ['not_buried', 0, 'no simulated stubble is not_buried (simulated: thrown 1)']
     >>> table.loc[0, "caveat"]
     'ends moving at 0.873 m/s, in flight: its scenario is read from its last frame'
-    
     """
     sim_class = {k: classify(v, z_surface, **kw) for k, v in simulated.items()}
     counts = pd.Series(list(sim_class.values()), dtype=object).value_counts()
