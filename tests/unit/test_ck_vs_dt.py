@@ -137,3 +137,26 @@ def test_the_deeper_bin_unclips_dts_depth_but_not_its_power(load_script):
     assert (deep.loc[dt, "r.tillage_depth_loosened_mm"] > 230).all()
     power = deep["r.power_total_0.9m_kW"] / flat["r.power_total_0.9m_kW"]
     assert power.between(0.93, 1.04).all()
+
+
+def test_frozen_study_at_the_areal_stubble_profile(load_script):
+    """CK vs DT at the standard profile of 2026-12-25 b (the seed's stubble density,
+    data/tillage/ck_vs_dt_standard_2026-12-25_areal/): the report is compare()'s, DT still
+    takes ~3.6x CK's power, and DT's power rose ~2 % over the profile before on the same
+    packings, as the Box-Behnken study's did."""
+    from paddydem import paths
+    mod = load_script("study_ck_vs_dt")
+    til = paths.ROOT / "data" / "tillage"
+    frozen = til / "ck_vs_dt_standard_2026-12-25_areal"
+    df = pd.read_csv(frozen / "responses.csv")
+    assert (df["status"] == "ok").all() and len(df) == 6
+    assert (df["r.eff.stubble_areal"] == 1).all() and (df["r.n_stubble"] == 3).all()
+    rows, lines = mod.compare(df, "standard")
+    assert (frozen / "report.md").read_text().splitlines() == lines
+    p = rows[rows.indicator == "power_total_0.9m_kW"].set_index("machine")
+    assert p.loc["DT", "mean"] / p.loc["CK", "mean"] == pytest.approx(3.64, abs=0.01)
+    assert p.loc["CK", "letter"] != p.loc["DT", "letter"]
+    before = pd.read_csv(til / "ck_vs_dt_standard_2026-12-21_wedge" / "responses.csv").set_index("description")
+    ratio = df.set_index("description")["r.power_total_0.9m_kW"] / before["r.power_total_0.9m_kW"]
+    dt = ratio[[d for d in ratio.index if d.startswith("DT")]]
+    assert dt.between(1.01, 1.035).all() and ratio.between(0.98, 1.07).all()
