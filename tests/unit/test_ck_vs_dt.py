@@ -93,22 +93,29 @@ def test_the_set_parameters_are_in_every_run_and_in_the_title(load_script, tmp_p
     assert lines[0].startswith("# CK vs DT in the same soil bin (profile standard, pan_thickness = 0.15)")
 
 
+def _frozen_comparison(mod, folder, power_ratio):
+    """A frozen CK vs DT study: 6 ok runs, its report.md is compare()'s, DT takes
+    ``power_ratio`` x CK's power with another letter. Returns (responses, compare rows)."""
+    from paddydem import paths
+    frozen = paths.ROOT / "data" / "tillage" / folder
+    df = pd.read_csv(frozen / "responses.csv")
+    assert (df["status"] == "ok").all() and len(df) == 6
+    rows, lines = mod.compare(df, "standard")
+    assert (frozen / "report.md").read_text().splitlines() == lines
+    p = rows[rows.indicator == "power_total_0.9m_kW"].set_index("machine")
+    assert p.loc["DT", "mean"] / p.loc["CK", "mean"] == pytest.approx(power_ratio, abs=0.01)
+    assert p.loc["CK", "letter"] != p.loc["DT", "letter"]
+    return df, rows
+
+
 def test_frozen_study_at_todays_standard_profile(load_script):
     """CK vs DT at the standard profile of 2026-12-21 g (data/tillage/ck_vs_dt_standard_2026-12-21_wedge/):
     the report is compare()'s, DT takes ~3.6x CK's power, and run by run the power is within a
     few per cent of the jam study's on the same packings."""
     from paddydem import paths
-    mod = load_script("study_ck_vs_dt")
     til = paths.ROOT / "data" / "tillage"
-    frozen = til / "ck_vs_dt_standard_2026-12-21_wedge"
-    df = pd.read_csv(frozen / "responses.csv")
-    assert (df["status"] == "ok").all() and len(df) == 6
+    df, rows = _frozen_comparison(load_script("study_ck_vs_dt"), "ck_vs_dt_standard_2026-12-21_wedge", 3.63)
     assert (df["r.eff.clump_dt_scale"] == 1.0).all() and (df["r.eff.stubble_wedge_time"] == 0.02).all()
-    rows, lines = mod.compare(df, "standard")
-    assert (frozen / "report.md").read_text().splitlines() == lines
-    p = rows[rows.indicator == "power_total_0.9m_kW"].set_index("machine")
-    assert p.loc["DT", "mean"] / p.loc["CK", "mean"] == pytest.approx(3.63, abs=0.01)
-    assert p.loc["CK", "letter"] != p.loc["DT", "letter"]
     d = rows[rows.indicator == "tillage_depth_loosened_mm"].set_index("machine")
     assert d.loc["CK", "mean"] < 150 < 215 < d.loc["DT", "mean"] < 220      # the 220 mm bed
     jam = pd.read_csv(til / "ck_vs_dt_standard_2026-12-18_jam" / "responses.csv").set_index("description")
@@ -145,17 +152,9 @@ def test_frozen_study_at_the_areal_stubble_profile(load_script):
     takes ~3.6x CK's power, and DT's power rose ~2 % over the profile before on the same
     packings, as the Box-Behnken study's did."""
     from paddydem import paths
-    mod = load_script("study_ck_vs_dt")
     til = paths.ROOT / "data" / "tillage"
-    frozen = til / "ck_vs_dt_standard_2026-12-25_areal"
-    df = pd.read_csv(frozen / "responses.csv")
-    assert (df["status"] == "ok").all() and len(df) == 6
+    df, _ = _frozen_comparison(load_script("study_ck_vs_dt"), "ck_vs_dt_standard_2026-12-25_areal", 3.64)
     assert (df["r.eff.stubble_areal"] == 1).all() and (df["r.n_stubble"] == 3).all()
-    rows, lines = mod.compare(df, "standard")
-    assert (frozen / "report.md").read_text().splitlines() == lines
-    p = rows[rows.indicator == "power_total_0.9m_kW"].set_index("machine")
-    assert p.loc["DT", "mean"] / p.loc["CK", "mean"] == pytest.approx(3.64, abs=0.01)
-    assert p.loc["CK", "letter"] != p.loc["DT", "letter"]
     before = pd.read_csv(til / "ck_vs_dt_standard_2026-12-21_wedge" / "responses.csv").set_index("description")
     ratio = df.set_index("description")["r.power_total_0.9m_kW"] / before["r.power_total_0.9m_kW"]
     dt = ratio[[d for d in ratio.index if d.startswith("DT")]]
