@@ -1187,18 +1187,29 @@ def shear_pngs(study, best, sigmas, tvec, out_dir):
 
 
 # ------------------------------------------------------------------ main
+def _short(text, n=60):
+    """A source's first ``n`` characters, for the log (the summary keeps it whole)."""
+    text = str(text)
+    return text if len(text) <= n else text[:n - 3] + "..."
+
+
 def read_targets(args):
     """(target angle [deg], shear targets {normal stress [Pa]: shear stress [Pa]} or None,
     sources) from the command line and the targets file (``--targets``, default
     ``calibration.TARGETS_FILE``). The file is read when it is given or when the command line
     leaves a target to it; with ``--skip-shear`` it needs no shear section and the shear
     targets may be None. ``sources``: where each came from, and the file with its sha256."""
+    if args.skip_shear and args.target_shear is not None:
+        raise ValueError("--skip-shear with --target-shear: an angle-only study runs no shear "
+                         "(give one or the other)")
     need = args.target_angle is None or (args.target_shear is None and not args.skip_shear)
     tg, source_file = None, None
     if args.targets is not None or need:
         path = Path(args.targets) if args.targets is not None else calibration.TARGETS_FILE
-        tg = calibration.load_targets(path, shear=not args.skip_shear)
-        source_file = {"path": str(path), "sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
+        tg = calibration.load_targets(path, shear=not args.skip_shear,
+                                      angle=args.target_angle is None)
+        source_file = {"path": str(path.resolve()),
+                       "sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
     if args.target_angle is not None:
         target, angle_source = calibration.check_angle_target(args.target_angle), "command line"
     else:
@@ -1208,11 +1219,12 @@ def read_targets(args):
         if not args.target_shear.strip():
             raise ValueError("--target-shear '': give sigma:tau pairs [Pa], e.g. 50e3:59e3,100e3:85e3")
         shear_t, shear_source = calibration.parse_shear_targets(args.target_shear), "command line"
-    elif tg is not None and "direct_shear" in tg:
+    elif tg is not None and "direct_shear" in tg and not args.skip_shear:
         shear_t = calibration.check_shear_targets(tg["direct_shear"]["targets_Pa"])  # float keys
         shear_source = tg["direct_shear"]["source"]
     else:
-        shear_t, shear_source = None, None          # --skip-shear, a file without shear
+        # --skip-shear (a file's shear targets are not this study's), a file without shear
+        shear_t, shear_source = None, None
     if shear_t is not None:
         names = [stress_suffix(x) for x in shear_t]
         clash = [x for x, name in zip(shear_t, names) if names.count(name) > 1]
@@ -1282,7 +1294,7 @@ def main(argv=None):
                     help="targets file in the layout of data/targets/calibration_targets.json "
                     "(the default); --target-angle / --target-shear override its values")
     ap.add_argument("--target-angle", type=float, default=None,
-                    help="target angle [deg], in (0, 90)")
+                    help="target angle [deg], in (5, 90) (not radians)")
     ap.add_argument("--target-shear", default=None,
                     help="target shear stresses 'sigma:tau,...' [Pa], at least two stresses "
                     "in the shear scene's servo range, e.g. 50e3:59e3,100e3:85e3")
@@ -1330,6 +1342,11 @@ def main(argv=None):
     soil = shear_tag(shear_t, args.skip_shear)
     study = args.study or f"calib_{args.profile}_a{target:g}".replace(".", "p") + protocol + soil
     out_dir = paths.study_dir(study)
+    log(f"targets: angle {target:g} deg ({_short(sources['angle'])}); shear "
+        + ("none (--skip-shear)" if shear_t is None else
+           ", ".join(f"{t:g} Pa at {s:g}" for s, t in shear_t.items())
+           + f" ({_short(sources['shear'])})")
+        + (f"; file {sources['file']['path']}" if sources["file"] else ""))
     summary = {"profile": args.profile, "target_angle_deg": target,
                "target_angle_source": sources["angle"],
                "target_shear_Pa": None if shear_t is None else {str(k): v for k, v in shear_t.items()},

@@ -184,8 +184,9 @@ def log_interpolate_root(xs, ys, target):
     return None
 
 
-#: the range a target angle of repose may take [deg] (a heap stands between flat and vertical)
-ANGLE_RANGE_DEG = (0.0, 90.0)
+#: the range a target angle of repose may take [deg] (a heap stands between flat and vertical;
+#: below 5 deg no soil heaps, and an angle in radians lands there: 37.13 deg is 0.648 rad)
+ANGLE_RANGE_DEG = (5.0, 90.0)
 
 
 def check_angle_target(angle, where="--target-angle"):
@@ -195,14 +196,25 @@ def check_angle_target(angle, where="--target-angle"):
     >>> check_angle_target(95.0)
     Traceback (most recent call last):
     ...
-    ValueError: --target-angle 95 deg: outside the allowed range (0, 90) deg
+    ValueError: --target-angle 95 deg: outside the allowed range (5, 90) deg
+    >>> check_angle_target(0.648)
+    Traceback (most recent call last):
+    ...
+    ValueError: --target-angle 0.648 deg: outside the allowed range (5, 90) deg (in radians? 0.648 rad is 37.13 deg)
     """
     lo, hi = ANGLE_RANGE_DEG
     if isinstance(angle, bool) or not isinstance(angle, (int, float)):
         raise ValueError(f"{where} {angle!r}: not a number of degrees in ({lo:g}, {hi:g})")
+    try:
+        angle = float(angle)                 # a JSON integer of 400 digits overflows here
+    except OverflowError:
+        raise ValueError(f"{where}: {str(angle)[:12]}...: not a number of degrees in "
+                         f"({lo:g}, {hi:g})") from None
     if not (math.isfinite(angle) and lo < angle < hi):
-        raise ValueError(f"{where} {angle:g} deg: outside the allowed range ({lo:g}, {hi:g}) deg")
-    return float(angle)
+        rad = (f" (in radians? {angle:g} rad is {math.degrees(angle):.2f} deg)"
+               if 0 < angle < math.pi / 2 and lo < math.degrees(angle) < hi else "")
+        raise ValueError(f"{where} {angle:g} deg: outside the allowed range ({lo:g}, {hi:g}) deg{rad}")
+    return angle
 
 
 #: the ratio target shear stress / normal stress a soil's direct shear may give [-]: from a
@@ -241,7 +253,7 @@ def check_shear_targets(targets, where="--target-shear", sigma_range=None):
     for k, v in (targets.items() if isinstance(targets, dict) else targets):
         try:
             sigma, tau = float(k), float(v)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             raise ValueError(f"{where}: {k!r}: {v!r} is not a number pair [Pa]") from None
         if not math.isfinite(sigma) or not sigma_range[0] <= sigma <= sigma_range[1]:
             raise ValueError(f"{where}: normal stress {sigma:g} Pa outside the allowed range "
@@ -269,6 +281,11 @@ def check_shear_targets(targets, where="--target-shear", sigma_range=None):
     if mc["phi_deg"] >= MAX_FRICTION_ANGLE_DEG:
         raise ValueError(f"{where}: the targets' Mohr-Coulomb line has a friction angle of "
                          f"{mc['phi_deg']:.1f} deg; allowed below {MAX_FRICTION_ANGLE_DEG:g} deg")
+    # a soil's cohesion is >= 0; a measured line may cross a little below (its scatter)
+    if mc["c_Pa"] < -0.05 * max(taus):
+        raise ValueError(f"{where}: the targets' Mohr-Coulomb line has a cohesion of "
+                         f"{mc['c_Pa']:.4g} Pa; a soil's is >= 0 (allowed down to -5 % of the "
+                         "largest target, for scatter)")
     return out
 
 
@@ -323,25 +340,48 @@ def _no_duplicate_keys(pairs):
     return dict(pairs)
 
 
-def load_targets(path=None, shear=True):
+def load_targets(path=None, shear=True, angle=True):
     """Targets of the calibration (``path``, default :data:`TARGETS_FILE`): dict name -> value,
     the angle and the shear targets checked (:func:`check_angle_target`,
     :func:`check_shear_targets`; errors name the file and the field). ``shear`` False: a file
-    without ``direct_shear`` is accepted (an angle-only calibration); a section that is there
-    is checked all the same. A key given twice in one object, or a target that is not a JSON
+    without ``direct_shear`` is accepted (an angle-only calibration); ``angle`` False: one
+    without ``angle_of_repose_deg`` is (the angle given on the command line); a section that is
+    there is checked all the same. A key outside the layout is refused (keys starting with '_'
+    are notes). A key given twice in one object, or a target that is not a JSON
     number, is refused (a JSON reader would keep the last or convert it silently)."""
     p = path or TARGETS_FILE
     try:
-        with open(p) as fh:
+        with open(p, encoding="utf-8-sig") as fh:
             data = json.load(fh, object_pairs_hook=_no_duplicate_keys)
     except OSError as exc:
         raise ValueError(f"{p}: cannot read ({exc.strerror or exc})") from None
     except json.JSONDecodeError as exc:
         raise ValueError(f"{p}: not JSON ({exc})") from None
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{p}: not UTF-8 text ({exc.reason} at byte {exc.start}): save it as "
+                         "UTF-8") from None
     except ValueError as exc:
         raise ValueError(f"{p}: {exc}") from None
     if not isinstance(data, dict):
         raise ValueError(f"{p}: must hold a JSON object (angle_of_repose_deg, direct_shear)")
+    # a key outside the layout is a misspelling or a setting the study would not read (a lift
+    # speed, a unit for the whole section): refused, so that nothing is silently ignored
+    layout = {"": {"angle_of_repose_deg", "direct_shear"},
+              "angle_of_repose_deg": {"value", "unit", "source"},
+              "direct_shear": {"targets_Pa", "source", "cohesion_Pa", "friction_angle_deg"},
+              "direct_shear.cohesion_Pa": {"value", "unit"},
+              "direct_shear.friction_angle_deg": {"value", "unit"}}
+    for where_, allowed in layout.items():
+        node = data
+        for k in where_.split(".") if where_ else []:
+            node = node.get(k) if isinstance(node, dict) else None
+        if not isinstance(node, dict):
+            continue
+        extra = [k for k in node if k not in allowed and not str(k).startswith("_")]
+        if extra:
+            raise ValueError(f"{p}: {(where_ + '.') if where_ else ''}{extra[0]}: not a field of "
+                             f"the targets layout (allowed: {', '.join(sorted(allowed))}; "
+                             "notes in keys starting with '_')")
 
     def field(*keys):
         node = data
@@ -362,12 +402,15 @@ def load_targets(path=None, shear=True):
             raise ValueError(f"{p}: {'.'.join(keys)}.source: a citation of the measurement "
                              "is needed")
 
-    check_angle_target(field("angle_of_repose_deg", "value"),
-                       where=f"{p}: angle_of_repose_deg.value")
-    unit(("angle_of_repose_deg",), "deg")
-    source("angle_of_repose_deg")
+    if angle or "angle_of_repose_deg" in data:
+        check_angle_target(field("angle_of_repose_deg", "value"),
+                           where=f"{p}: angle_of_repose_deg.value")
+        unit(("angle_of_repose_deg",), "deg")
+        source("angle_of_repose_deg")
     if not shear and "direct_shear" not in data:
         return data
+    if "direct_shear" not in data:
+        raise ValueError(f"{p}: no field direct_shear (an angle-only calibration: --skip-shear)")
     shear = field("direct_shear", "targets_Pa")
     if not isinstance(shear, dict):
         raise ValueError(f"{p}: direct_shear.targets_Pa must map normal stress [Pa] to target "

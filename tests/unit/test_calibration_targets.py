@@ -8,8 +8,11 @@ from paddydem import calibration, paths
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--target-angle", "95"], "--target-angle 95 deg: outside the allowed range (0, 90) deg"),
-    (["--target-angle", "0"], "outside the allowed range (0, 90)"),
+    (["--target-angle", "95"], "--target-angle 95 deg: outside the allowed range (5, 90) deg"),
+    (["--target-angle", "0"], "outside the allowed range (5, 90)"),
+    (["--target-angle", "0.648"], "(in radians? 0.648 rad is 37.13 deg)"),
+    (["--target-shear", "50e3:10e3,100e3:60e3"], "Mohr-Coulomb line has a cohesion of -4e+04 Pa"),
+    (["--skip-shear", "--target-shear", "50e3:60e3,100e3:85e3"], "--skip-shear with --target-shear"),
     (["--target-shear", "50e3:60e3,100e3"], "expected sigma:tau pairs [Pa]"),
     (["--target-shear", "50e3:60e3,100e3:x"], "100e3:x is not a pair of numbers"),
     (["--target-shear", "50e3:-5,100e3:80e3"], "the target at 50000 Pa is -5 Pa; it must be > 0"),
@@ -35,7 +38,7 @@ def test_the_targets_file_is_checked_field_by_field(tmp_path):
     p = tmp_path / "targets.json"
     p.write_text(json.dumps(bad))
     with pytest.raises(ValueError, match=r"targets.json: angle_of_repose_deg.value 120 deg: "
-                                         r"outside the allowed range \(0, 90\) deg"):
+                                         r"outside the allowed range \(5, 90\) deg"):
         calibration.load_targets(p)
     shear = dict(good, direct_shear={"targets_Pa": {"50000": 59210.0}})
     p.write_text(json.dumps(shear))
@@ -140,3 +143,44 @@ def test_a_targets_file_and_an_angle_only_study(load_script, tmp_path):
             mod.read_targets(args("target_angle", 28.0))
     finally:
         mod.calibration.TARGETS_FILE = keep
+
+
+def test_a_targets_file_says_every_field_it_has_and_reads_as_a_researcher_writes_it(load_script, tmp_path):
+    """Keys outside the layout (a lift speed, a section-wide unit, a misspelt angle key beside
+    the right one) are refused, not dropped; a BOM is read; a 400-digit number is a one-line
+    error, not a traceback; a shear-only file serves a study given --target-angle; --skip-shear
+    leaves the file's shear targets out of the study (helper review 2026-12-25 c)."""
+    mod = load_script("study_calibration")
+    data = json.loads((paths.TARGETS / "calibration_targets.json").read_text())
+    p = tmp_path / "targets.json"
+    for edit, where in ((lambda d: d["angle_of_repose_deg"].update(lift_speed=0.02),
+                         "angle_of_repose_deg.lift_speed: not a field of the targets layout"),
+                        (lambda d: d["direct_shear"].update(unit="kPa"), "direct_shear.unit: not a field"),
+                        (lambda d: d.update(angle_of_repose={"value": 30}), ": angle_of_repose: not a field")):
+        d = json.loads(json.dumps(data))
+        edit(d)
+        p.write_text(json.dumps(d))
+        with pytest.raises(ValueError, match=where):
+            calibration.load_targets(p)
+    d = dict(data, _moisture_note="23 % vwc")                    # a note: allowed
+    p.write_bytes(b"\xef\xbb\xbf" + json.dumps(d).encode())     # with a BOM
+    assert calibration.load_targets(p)["angle_of_repose_deg"]["value"] == 37.13
+    p.write_text(json.dumps(data).replace("37.13", "1" + "0" * 400))
+    with pytest.raises(ValueError, match="angle_of_repose_deg.value: 100000000000...: not a number"):
+        calibration.load_targets(p)
+
+    def args(**kw):
+        return mod.argparse.Namespace(**dict(dict(targets=None, target_angle=None, target_shear=None,
+                                                  skip_shear=False), **kw))
+    shear_only = tmp_path / "shear.json"
+    shear_only.write_text(json.dumps({"direct_shear": data["direct_shear"]}))
+    target, shear, src = mod.read_targets(args(targets=str(shear_only), target_angle=30.0))
+    assert target == 30.0 and src["angle"] == "command line" and shear[50e3] == 59210.0
+    with pytest.raises(ValueError, match="no field angle_of_repose_deg"):
+        mod.read_targets(args(targets=str(shear_only)))
+    angle_only = tmp_path / "angle.json"
+    angle_only.write_text(json.dumps({"angle_of_repose_deg": data["angle_of_repose_deg"]}))
+    with pytest.raises(ValueError, match=r"no field direct_shear \(an angle-only calibration: --skip-shear\)"):
+        mod.read_targets(args(targets=str(angle_only)))
+    target, shear, src = mod.read_targets(args(skip_shear=True))
+    assert shear is None and src["shear"] is None and src["file"]["path"].startswith("/")
