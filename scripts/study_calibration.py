@@ -1342,6 +1342,9 @@ def main(argv=None):
     soil = shear_tag(shear_t, args.skip_shear)
     study = args.study or f"calib_{args.profile}_a{target:g}".replace(".", "p") + protocol + soil
     out_dir = paths.study_dir(study)
+    off_line = calibration.off_line_warning(shear_t)
+    if off_line:
+        log(f"WARNING: {off_line}")
     log(f"targets: angle {target:g} deg ({_short(sources['angle'])}); shear "
         + ("none (--skip-shear)" if shear_t is None else
            ", ".join(f"{t:g} Pa at {s:g}" for s, t in shear_t.items())

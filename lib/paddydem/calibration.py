@@ -289,6 +289,25 @@ def check_shear_targets(targets, where="--target-shear", sigma_range=None):
     return out
 
 
+def off_line_warning(targets, r2_min=0.9):
+    """A warning (text) when three or more shear targets {normal stress: shear stress} [Pa]
+    lie off a Mohr-Coulomb line (R2 below ``r2_min``), else None. A curved envelope is a soil's
+    right, but the calibration's knobs move a straight line: it cannot meet them all.
+
+    >>> off_line_warning({50e3: 60e3, 100e3: 62e3, 150e3: 120e3})
+    "the shear targets lie off a Mohr-Coulomb line (R2 0.775): the calibration's straight line cannot meet them all"
+    >>> off_line_warning({50e3: 59e3, 100e3: 85e3, 150e3: 111e3}) is None
+    True
+    """
+    if targets is None or len(targets) < 3:
+        return None
+    r2 = mohr_coulomb(list(targets), list(targets.values()))["r2"]
+    if r2 >= r2_min:
+        return None
+    return (f"the shear targets lie off a Mohr-Coulomb line (R2 {r2:.3f}): the calibration's "
+            "straight line cannot meet them all")
+
+
 def parse_shear_targets(text):
     """``'sigma:tau,sigma:tau,...'`` [Pa] (the command line's --target-shear) -> checked dict.
 
