@@ -41,15 +41,14 @@ def read(path, name=None):
         raise ValueError(f"{where}: cannot read ({exc.strerror or exc})") from None
     if isinstance(raw, str):
         raw = raw.encode()
-    _check_encoding(raw, where)
-    _check_fields(raw, where)
+    text = _decoded(raw, where)
+    _check_fields(text, where)
     try:
-        df = pd.read_csv(io.BytesIO(raw), skipinitialspace=True, skip_blank_lines=False,
-                         encoding="utf-8-sig", dtype=str, keep_default_na=False,
-                         index_col=False)
+        df = pd.read_csv(io.StringIO(text), skipinitialspace=True, skip_blank_lines=False,
+                         dtype=str, keep_default_na=False, index_col=False)
     except pd.errors.EmptyDataError:
         raise ValueError(f"{where}: empty file") from None
-    except (pd.errors.ParserError, UnicodeDecodeError) as exc:
+    except pd.errors.ParserError as exc:
         raise ValueError(f"{where}: cannot read as CSV ({str(exc).splitlines()[0]})") from None
     df.columns = [str(c).strip() for c in df.columns]
     df = df.apply(lambda col: col.str.strip())
@@ -58,11 +57,14 @@ def read(path, name=None):
     return df[~blank], raw
 
 
-def _check_encoding(raw, where):
-    r"""A file that is not UTF-8 text (a UTF-16 or GBK export of a spreadsheet) is one line
-    naming the line and what to do.
+def _decoded(raw, where):
+    r"""The file's text (UTF-8, a BOM dropped), decoded once for every check and for pandas.
+    A file that is not UTF-8 text (a UTF-16 or GBK export of a spreadsheet) is one line naming
+    the line and what to do.
 
-    >>> _check_encoding("t,x\n0,\u4e2d\n".encode("gbk"), "f.csv")
+    >>> _decoded("\ufefft,x\n".encode("utf-8"), "f.csv")
+    't,x\n'
+    >>> _decoded("t,x\n0,\u4e2d\n".encode("gbk"), "f.csv")
     Traceback (most recent call last):
     ValueError: f.csv:2: not UTF-8 text (byte 0xd6): save the file as UTF-8 (a spreadsheet's 'CSV UTF-8'); GBK or other code pages are not read
     """
@@ -71,7 +73,7 @@ def _check_encoding(raw, where):
         raise ValueError(f"{where}: UTF-16 (or other wide) text: save the file as UTF-8 (a "
                          "spreadsheet's 'CSV UTF-8')")
     try:
-        raw.decode("utf-8")
+        return raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         line = raw[:exc.start].count(b"\n") + 1
         raise ValueError(f"{where}:{line}: not UTF-8 text (byte 0x{raw[exc.start]:02x}): save the "
@@ -79,15 +81,11 @@ def _check_encoding(raw, where):
                          "are not read") from None
 
 
-def _check_fields(raw, where):
+def _check_fields(text, where):
     """Refuse a header naming a column twice, a row with more fields than the header, and a
     header that is one cell holding another separator. pandas reads a row's extra field as an
     index column and shifts every column by one without a word: a decimal comma ('0,5' in a
     comma-separated file) did exactly that."""
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        return                                   # pandas reports it, with its position
     rows = csv.reader(io.StringIO(text))
     try:
         header = next(rows)
