@@ -339,7 +339,7 @@ def start_height_problem(simulated, recorded, z_surface, from_surface=False, tol
     'first height 0 m, the simulated stubbles start at 0.22 m: heights measured from the soil surface? give --recorded-z-origin surface'
     """
     t = recorded["t"].to_numpy(float)
-    if recorded.attrs.get("t_first", t[0]) < t[0]:
+    if clock_start(recorded) < t[0]:
         return None
     if at_time is None:
         ref = [float(tr["z"].iloc[0]) for tr in simulated.values()]
@@ -360,8 +360,9 @@ def start_height_problem(simulated, recorded, z_surface, from_surface=False, tol
         return None
     origin = z_surface if from_surface else 0.0
     other = z_surface - origin             # the other origin's offset
-    flag = ("heights measured from the soil surface? give --recorded-z-origin surface"
-            if not from_surface else "heights in the bin frame? leave out --recorded-z-origin surface")
+    cause, cure = (("heights measured from the soil surface", "give --recorded-z-origin surface")
+                   if not from_surface else
+                   ("heights in the bin frame", "leave out --recorded-z-origin surface"))
 
     # each explanation gives a first height; the one nearest the simulated stubbles' wins
     # (the plainer on a tie: a unit, then the origin, then both). Another unit is offered only
@@ -373,11 +374,10 @@ def start_height_problem(simulated, recorded, z_surface, from_surface=False, tol
     for unit, scale in units:
         explain.append(((z - origin) * scale + origin,
                         f"in {unit}? name the unit in the header (z_{unit})"))
-    explain.append((z - origin + other, flag))
+    explain.append((z - origin + other, f"{cause}? {cure}"))
     for unit, scale in units:
         explain.append(((z - origin) * scale + other,
-                        f"in {unit}, and {flag.split('? ')[0]}? name the unit in the header "
-                        f"(z_{unit}) and {flag.split('? ')[1]}"))
+                        f"in {unit}, and {cause}? name the unit in the header (z_{unit}) and {cure}"))
     fitting = [(abs(h - centre), i, text) for i, (h, text) in enumerate(explain) if fits(h)]
     if fitting:
         hint = min(fitting)[2]
@@ -434,7 +434,7 @@ def caveats(recorded, simulated=None, rho=None, align="start", end_speed=0.2, z_
         if np.isfinite(rho["rho_x"]) and rho["rho_x"] < -0.5:
             out.append(f"rho_x {rho['rho_x']:.2f}: x runs against the run's travel (a mirrored "
                        "view? --recorded-x-sign -1)")
-    t_first = recorded.attrs.get("t_first", t[0])
+    t_first = clock_start(recorded)
     if t_first < t[0]:
         out.append(f"tracked from {t[0]:.4g} s, its frames from {t_first:.4g} s lost: its rise "
                    "(and scenario) counts from there")
