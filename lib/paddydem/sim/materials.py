@@ -475,18 +475,22 @@ def _estar(ma, mb):
 
 
 def pair_table(mset, ids, rolling=True, adhesion_scale=1.0, alpha_kr=1.0, wall_names=("steel",),
-               young_scale=1.0, wall_surface_energy=0.0, adhesive_walls=None):
+               young_scale=1.0, wall_surface_energy=0.0, adhesive_walls=None,
+               adhesive_particles=None):
     """Per-pair numbers used by the engines: {(idA, idB): dict(en, mu, eta, kr, gamma)}.
 
     ``kr`` = alpha_kr * E* * R^3 [N m/rad] with R the pair's mean (sphere) radius (walls count as
     the particle's radius), 0 for a pair with mu_r = 0 (YADE's Mindlin law reads a zero moment
     limit as *unlimited*, so mu_r = 0 must mean no rolling stiffness); ``gamma`` = DMT gamma [J/m2] from the pair surface energy (JKR, 3/8),
-    times adhesion_scale; pairs with a wall of ``adhesive_walls`` (default: every wall) use
-    ``wall_surface_energy`` [J/m2] instead, other wall pairs their data value.
+    times adhesion_scale; a pair of a wall of ``adhesive_walls`` (default: every wall) and a
+    particle of ``adhesive_particles`` (default: every particle) uses ``wall_surface_energy``
+    [J/m2] instead, other wall pairs their data value.
     """
     adhesive_walls = tuple(wall_names if adhesive_walls is None else adhesive_walls)
-    out = {}
     names = list(ids)
+    adhesive_particles = tuple(n for n in names if n not in wall_names) \
+        if adhesive_particles is None else tuple(adhesive_particles)
+    out = {}
     for i, a in enumerate(names):
         for b in names[i:]:
             ma, mb = mset.material(a), mset.material(b)
@@ -501,7 +505,8 @@ def pair_table(mset, ids, rolling=True, adhesion_scale=1.0, alpha_kr=1.0, wall_n
             else:
                 radius = 0.5 * (ma["radius"] + mb["radius"])
             wall = a in wall_names or b in wall_names
-            if a in adhesive_walls or b in adhesive_walls:
+            if (a in adhesive_walls and b in adhesive_particles) or \
+                    (b in adhesive_walls and a in adhesive_particles):
                 se = wall_surface_energy
             elif wall:
                 se = mset.pair(a, b, "surface_energy")
@@ -589,7 +594,8 @@ class PairFixer:
 
 def contact_engines(mset, ids, rolling=True, adhesion=False, bonded=(), alpha_kr=1.0,
                     adhesion_scale=1.0, wall_surface_energy=0.0, fixer_period=10,
-                    young_scale=1.0, wall_names=("steel",), bond_now=True, adhesive_walls=None):
+                    young_scale=1.0, wall_names=("steel",), bond_now=True, adhesive_walls=None,
+                    adhesive_particles=None):
     """(InteractionLoop, [PyRunner...]) for spheres, facets and walls of the given materials.
 
     Parameters
@@ -603,6 +609,7 @@ def contact_engines(mset, ids, rolling=True, adhesion=False, bonded=(), alpha_kr
     wall_surface_energy : JKR-equivalent surface energy of particle-wall pairs [J/m2] (mechanism)
     wall_names : materials that are walls or facets (pair radius = the particle's)
     adhesive_walls : the walls that get ``wall_surface_energy`` (default: all of ``wall_names``)
+    adhesive_particles : the particle materials that stick to them (default: every non-wall)
     fixer_period : iterations between PairFixer passes [-]
     bond_now : bond the touching contacts of bonded materials at the first step (else set
         ``O.engines`` InteractionLoop's Ip2 labelled ``cohIp2``: ``cohIp2.setCohesionNow = True``
@@ -617,7 +624,8 @@ def contact_engines(mset, ids, rolling=True, adhesion=False, bonded=(), alpha_kr
                               Ip2_CohFrictMat_CohFrictMat_CohFrictPhys,
                               Law2_ScGeom6D_CohFrictPhys_CohesionMoment)
     table = pair_table(mset, ids, rolling, adhesion_scale if adhesion else 0.0, alpha_kr,
-                       wall_names, young_scale, wall_surface_energy, adhesive_walls)
+                       wall_names, young_scale, wall_surface_energy, adhesive_walls,
+                       adhesive_particles)
     en = tuple((a, b, t["en"]) for (a, b), t in table.items())
     fr = tuple((a, b, math.atan(t["mu"])) for (a, b), t in table.items())
     etas = [t["eta"] for t in table.values()]

@@ -71,8 +71,8 @@ PARAMS = [
           "scaled by r_mean/r_reference on scaled particles; stands for moisture (capillary) "
           "cohesion; 0 = no adhesion", "seed 000 optimum 1.860 J/m2", mechanism=True),
     Param("wall_surface_energy", 0.0, "J/m2", 0.0, 100.0, "soil-steel surface energy (wall "
-          "adhesion), JKR-equivalent, at the r_reference size (scaled as surface_energy); "
-          "0 = none", "numerical", mechanism=True),
+          "adhesion), JKR-equivalent, at the r_reference size (scaled as surface_energy); the "
+          "stubble does not stick; 0 = none", "numerical", mechanism=True),
     Param("bond_strength", 0.0, "Pa", 0.0, 1e8, "soil-soil bond strength (normal and shear) of "
           "bonds made between touching particles at the start (CohFrictMat); 0 = no bonds",
           "numerical (seed 001 uses Hertz-Mindlin with bonding; values not given)",

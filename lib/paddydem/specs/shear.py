@@ -60,7 +60,8 @@ PARAMS = [
           "moisture (capillary) cohesion; 0 = none", "seed 000 optimum 1.860 J/m2",
           mechanism=True),
     Param("wall_surface_energy", 0.0, "J/m2", 0.0, 1000.0, "soil-steel surface energy (wall "
-          "adhesion) at the reference size; 0 = none", "numerical", mechanism=True),
+          "adhesion) at the reference size (x r_mean / r_reference); the stubble does not stick; "
+          "0 = none", "numerical", mechanism=True),
     Param("bond_strength", 0.0, "Pa", 0.0, 1e8, "soil-soil bond strength (normal = shear) of the "
           "bonds made between touching particles after consolidation (CohFrictMat); 0 = none",
           "numerical (seed 001: Hertz-Mindlin with bonding, values not given)", mechanism=True),

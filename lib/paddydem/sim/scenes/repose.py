@@ -57,6 +57,20 @@ def material_set(params):
     return mset
 
 
+def contact_engines(p, mset, ids, bonded=None):
+    """(InteractionLoop, [PyRunner...]) of the scene's materials ``ids`` (``materials.create``):
+    Hertz-Mindlin with rolling resistance when any rolling coefficient is > 0, soil-soil adhesion
+    (``surface_energy``), soil-steel adhesion (``wall_surface_energy``, scaled like it by
+    r_mean / r_reference [J/m2]; the stubble does not stick to the steel) and bonds (``bonded``:
+    {soil: (normal, shear) [Pa]}, made at the first step)."""
+    from paddydem.sim import materials
+    return materials.contact_engines(
+        mset, ids, rolling=p["rolling_ss"] > 0 or p["rolling_sw"] > 0 or p["rolling_sb"] > 0,
+        adhesion=p["surface_energy"] > 0, bonded=tuple(bonded or ()), alpha_kr=p["alpha_kr"],
+        wall_surface_energy=p["wall_surface_energy"] * p["r_mean"] / p["r_reference"],
+        adhesive_particles=(SOIL,))
+
+
 def run(params, run):
     from yade import O, utils
     from yade.wrapper import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Facet_Aabb,
@@ -91,10 +105,7 @@ def run(params, run):
             b.state.inertia = (0.4 * b.state.mass * rad ** 2,) * 3
             b.shape.color = (0.2, 0.6, 0.2)
         n_stubble = len(pick)
-    loop, extra = materials.contact_engines(
-        mset, ids, rolling=p["rolling_ss"] > 0 or p["rolling_sw"] > 0 or p["rolling_sb"] > 0,
-        adhesion=p["surface_energy"] > 0, bonded=tuple(bonded or ()), alpha_kr=p["alpha_kr"],
-        wall_surface_energy=p["wall_surface_energy"] * p["r_mean"] / p["r_reference"])
+    loop, extra = contact_engines(p, mset, ids, bonded)
     lift = TranslationEngine(ids=cyl, translationAxis=(0, 0, 1), velocity=0.0, label="lift")
     plate_r = 5.0 * R
     lost = {"n": 0}

@@ -70,6 +70,20 @@ def material_set(params):
     return mset
 
 
+def contact_engines(p, mset, ids, bonded=None):
+    """(InteractionLoop, [PyRunner...]) of the scene's materials ``ids`` (``materials.create``):
+    Hertz-Mindlin with rolling resistance when a rolling coefficient is > 0, soil-soil adhesion
+    (``surface_energy``), soil-steel adhesion on the box and platens (``wall_surface_energy``
+    x r_mean / r_reference [J/m2]; the stubble does not stick to the steel) and bonds
+    (``bonded``: {soil: (normal, shear) [Pa]}, made after consolidation: ``bond_now`` False)."""
+    from paddydem.sim import materials
+    return materials.contact_engines(
+        mset, ids, rolling=p["rolling_ss"] > 0 or p["rolling_sb"] > 0, adhesion=p["surface_energy"] > 0,
+        bonded=tuple(bonded or ()), alpha_kr=p["alpha_kr"], bond_now=False,
+        wall_surface_energy=p["wall_surface_energy"] * p["r_mean"] / p["r_reference"],
+        adhesive_particles=(SOIL,))
+
+
 def run(params, run):
     from yade import O, utils
     from yade.wrapper import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Facet_Aabb,
@@ -132,10 +146,7 @@ def run(params, run):
             b.material = mat
             b.shape.color = (0.2, 0.6, 0.2)
         n_stubble = len(pick)
-    loop, extra = materials.contact_engines(
-        mset, ids, rolling=p["rolling_ss"] > 0 or p["rolling_sb"] > 0, adhesion=p["surface_energy"] > 0,
-        bonded=tuple(bonded or ()), alpha_kr=p["alpha_kr"], bond_now=False,
-        wall_surface_energy=p["wall_surface_energy"] * r / p["r_reference"])
+    loop, extra = contact_engines(p, mset, ids, bonded)
     coh_ip2 = loop.physDispatcher.functors[0] if bonded else None
     mover = TranslationEngine(ids=lower_ids + [floor], translationAxis=(1, 0, 0), velocity=0.0)
     target = p["normal_stress"]

@@ -26,6 +26,42 @@ def effective_params(params, param_source):
     return with_presets(params, {k for k, src in param_source.items() if src != "default"})
 
 
+# the scene's materials, in the order materials.create makes them (soil first: the contact laws'
+# global values are the first material's with itself)
+MATERIALS = ("soil_plough", "soil_pan", "straw", "stubble", "steel", "side_wall")
+
+
+def material_set(p):
+    """The scene's :class:`materials.MaterialSet`: the data files' values with the mechanism
+    ``straw_soil_friction_extra`` [-] added to both soils' straw friction, and the slice's
+    ``side_wall`` (steel's stiffness, ``side_wall_friction``, no rolling resistance or adhesion:
+    frictionless is a symmetry plane standing for the soil of a full-width shaft's neighbouring
+    flanges)."""
+    from paddydem.sim import materials, soilbin
+    mset = materials.load()
+    if p["straw_soil_friction_extra"]:
+        mset = mset.with_pairs({(s, "straw", "static_friction"):
+                                mset.pair(s, "straw", "static_friction") + p["straw_soil_friction_extra"]
+                                for s in soilbin.SOIL}, "straw_soil_friction_extra")
+    return mset.with_copy("side_wall", "steel", "side_wall_friction",
+                          static_friction=p["side_wall_friction"], rolling_friction=0.0,
+                          surface_energy=0.0)
+
+
+def contact_engines(p, mset, mat, bonded):
+    """(InteractionLoop, [PyRunner...]) of the scene: bonded soil (``bonded``, from
+    ``soilbin.bond_strengths``), Hertz-Mindlin for every other pair with rolling resistance
+    (``rolling``) and the mechanism ``blade_adhesion`` [J/m2] between soil (both layers) and the
+    steel (blades, hood, board); straw and stubble keep their data value against steel (0), the
+    side walls have none."""
+    from paddydem.sim import materials, soilbin
+    return materials.contact_engines(mset, mat, rolling=bool(p["rolling"]), adhesion=False,
+                                     bonded=tuple(bonded), fixer_period=p["fixer_period"],
+                                     wall_surface_energy=p["blade_adhesion"],
+                                     wall_names=("steel", "side_wall"), adhesive_walls=("steel",),
+                                     adhesive_particles=soilbin.SOIL)
+
+
 def layout(p, R):
     """Shaft start centres, depths, the run's end time and each shaft's torque window.
 
@@ -168,22 +204,11 @@ def _run_once(params, run_rec, dt_scale=1.0, rollbacks_allowed=0):
     L, W = p["length"], p["width"]
 
     # ---- materials -----------------------------------------------------------------------
-    mset = materials.load()
-    if p["straw_soil_friction_extra"]:
-        mset = mset.with_pairs({(s, "straw", "static_friction"):
-                                mset.pair(s, "straw", "static_friction") + p["straw_soil_friction_extra"]
-                                for s in soilbin.SOIL}, "straw_soil_friction_extra")
-    # the slice's side walls and hood side panels: steel's stiffness, side_wall_friction, no
-    # rolling resistance or adhesion (frictionless = a symmetry plane standing for the soil of a
-    # full-width shaft's neighbouring flanges)
-    mset = mset.with_copy("side_wall", "steel", "side_wall_friction",
-                          static_friction=p["side_wall_friction"], rolling_friction=0.0,
-                          surface_energy=0.0)
+    mset = material_set(p)
     pk = soilbin.get_packing(L, W, H, p["seed"], mset, tile=p["packing_tile"], echo=echo)
     O.reset()
-    names = ["soil_plough", "soil_pan", "straw", "stubble", "steel", "side_wall"]
     bonded = soilbin.bond_strengths(p)
-    mat = materials.create(O, mset, names, bonded=bonded)
+    mat = materials.create(O, mset, MATERIALS, bonded=bonded)
     if p["straw_young_scale"] != 1.0:
         O.materials[mat["straw"]].young *= p["straw_young_scale"]
     if p["straw_density_scale"] != 1.0:
@@ -281,10 +306,7 @@ def _run_once(params, run_rec, dt_scale=1.0, rollbacks_allowed=0):
                                                              panel_material=mat["side_wall"])
 
     # ---- engines ---------------------------------------------------------------------------
-    loop, extra = materials.contact_engines(mset, mat, rolling=bool(p["rolling"]), adhesion=False,
-                                            bonded=tuple(bonded), fixer_period=p["fixer_period"],
-                                            wall_surface_energy=p["blade_adhesion"],
-                                            wall_names=("steel", "side_wall"), adhesive_walls=("steel",))
+    loop, extra = contact_engines(p, mset, mat, bonded)
     kr_cap = soften_clump_rolling(extra, mat, O.dt, [straw_ids, stub_bodies], loop)
     builtins._paddydem_tiller = til
     n_steps = int(math.ceil(t_end / O.dt))

@@ -1,0 +1,175 @@
+"""The tillage scene's contact mechanisms act as their parameters say, on the scene's own
+materials and contact laws (``scenes.tillage.material_set`` and ``contact_engines``, which the
+scene builds its bin with): bonded two-layer soil, Hertz-Mindlin for the other pairs, the pair
+fixer. One real YADE process, contacts between single bodies, < 30 s.
+
+* ``blade_adhesion`` [J/m2]: a soil sphere (either layer) resting on a steel facet is held by
+  the DMT pull-off force 4 pi gamma R with gamma = 3/8 of the surface energy, i.e. the JKR
+  pull-off 3/2 pi Gamma R of a sphere on a plane; 0 without it. Straw does not stick to the
+  steel, nor soil to the slice's side walls (the mechanism is soil-blade adhesion);
+* ``straw_soil_friction_extra`` [-]: a straw sphere slipping on a soil sphere of either layer
+  carries a tangential force of (Table 4's 0.5 + extra) x its normal force.
+
+The calibration scenes' ``wall_surface_energy`` [J/m2] likewise (``scenes.repose`` and
+``scenes.shear`` ``contact_engines``): soil on the steel (a facet: cylinder, box sides; a wall:
+plate, floor, platen) is held by 3/2 pi Gamma R, with Gamma scaled by r_mean / r_reference on the
+shear test's scaled particles; the stubble crumbs do not stick.
+"""
+import pytest
+
+from test_tillage import _yade_script
+
+PULL_AND_SLIP = """
+from yade import *
+from yade.wrapper import *
+from yade import utils
+from paddydem import parameters
+from paddydem.sim import materials, soilbin
+from paddydem.sim.scenes import tillage
+
+R_SOIL, R_STRAW = 0.01, 0.0025
+
+
+def scene(**mech):
+    O.reset()
+    p = dict(parameters.defaults("tillage"), **mech)
+    mset = tillage.material_set(p)
+    bonded = soilbin.bond_strengths(p)
+    mat = materials.create(O, mset, tillage.MATERIALS, bonded=bonded)
+    return p, mset, mat, bonded
+
+
+def engines(p, mset, mat, bonded):
+    loop, extra = tillage.contact_engines(p, mset, mat, bonded)
+    O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()]),
+                 loop, NewtonIntegrator(gravity=(0, 0, 0))] + extra
+    O.dt = 1e-6
+
+
+def pull_off(blade_adhesion, particle, wall, radius):
+    p, mset, mat, bonded = scene(blade_adhesion=blade_adhesion)
+    return pull(lambda: engines(p, mset, mat, bonded), mat[particle], mat[wall], radius,
+                3 * p["fixer_period"])
+
+
+def pull(install, particle_id, wall_id, radius, hold, kind="facet"):
+    # a sphere resting on a fixed horizontal facet or wall (overlap 20 um), held still past the
+    # pair fixer's passes (the per-pair adhesion is set by the fixer), then pulled up at 10 mm/s
+    # (~0.2 % of its radius a 1e-6 s step: quasi-static for the contact). Returns the largest
+    # tensile normal force [N] (>= 0).
+    a = 0.05
+    if kind == "facet":
+        f = O.bodies.append(utils.facet([(-a, -a, 0), (a, -a, 0), (0, a, 0)], material=wall_id,
+                                        fixed=True))
+    else:
+        f = O.bodies.append(utils.wall((0, 0, 0), axis=2, sense=1, material=wall_id))
+    s = O.bodies.append(utils.sphere((0, 0, radius - 2e-5), radius, material=particle_id,
+                                     fixed=True))
+    install()
+    O.dt = 1e-6
+    O.run(hold, True)
+    O.bodies[s].state.vel = (0, 0, 1e-2)
+    fmin = 0.0
+    for k in range(3000):
+        O.step()
+        if O.interactions.has(f, s) and O.interactions[f, s].isReal:
+            i = O.interactions[f, s]
+            fmin = min(fmin, i.phys.normalForce.dot(i.geom.normal) *
+                       (1 if i.geom.normal[2] > 0 else -1))
+    return -fmin
+
+
+def slip(extra, soil):
+    # a straw sphere pressed onto a fixed soil sphere (overlap 10 um) and spun about its own
+    # centre: the contact slips without the overlap changing. Returns |Ft| / |Fn| once sliding.
+    p, mset, mat, bonded = scene(straw_soil_friction_extra=extra)
+    a = O.bodies.append(utils.sphere((0, 0, 0), R_SOIL, material=mat[soil], fixed=True))
+    b = O.bodies.append(utils.sphere((0, 0, R_SOIL + R_STRAW - 1e-5), R_STRAW,
+                                     material=mat["straw"], fixed=True))
+    engines(p, mset, mat, bonded)
+    O.bodies[b].state.angVel = (0, 20.0, 0)          # 50 mm/s slip at the contact
+    O.run(2000, True)
+    i = O.interactions[a, b]
+    return i.phys.shearForce.norm() / abs(i.phys.normalForce.norm())
+
+
+def calibration_pull_off(name, wall_surface_energy, particle, kind):
+    # the calibration scene's materials at its defaults (repose: 10 mm soil, shear: 2.5 mm scaled
+    # soil with a 10 mm reference), stubble crumbs included
+    import importlib
+    sc = importlib.import_module(f"paddydem.sim.scenes.{name}")
+    O.reset()
+    p = dict(parameters.defaults(name), wall_surface_energy=wall_surface_energy,
+             stubble_fraction=0.2)
+    mset = sc.material_set(p)
+    ids = materials.create(O, mset, [sc.SOIL, sc.STEEL, sc.STUBBLE])
+
+    def install():
+        loop, extra = sc.contact_engines(p, mset, ids)
+        O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb(),
+                                                             Bo1_Wall_Aabb()]),
+                     loop, NewtonIntegrator(gravity=(0, 0, 0))] + extra
+    return pull(install, ids[particle], ids[sc.STEEL], p["r_mean"], 30, kind)
+
+
+out = {"pull": {}, "slip": {}, "calibration": {}}
+for name in ("repose", "shear"):
+    for se in (0.0, 4.0):
+        for kind in ("facet", "wall"):
+            for particle in ("soil_plough", "stubble"):
+                out["calibration"][f"{name}_{particle}_{kind}_{se}"] = calibration_pull_off(
+                    name, se, particle, kind)
+for ba in (0.0, 2.0, 8.0):
+    for particle in ("soil_plough", "soil_pan"):
+        out["pull"][f"{particle}_steel_{ba}"] = pull_off(ba, particle, "steel", R_SOIL)
+    out["pull"][f"soil_plough_side_wall_{ba}"] = pull_off(ba, "soil_plough", "side_wall", R_SOIL)
+    out["pull"][f"straw_steel_{ba}"] = pull_off(ba, "straw", "steel", R_STRAW)
+for extra in (0.0, 0.3):
+    for soil in ("soil_plough", "soil_pan"):
+        out["slip"][f"{soil}_{extra}"] = slip(extra, soil)
+json.dump(out, open(OUT, "w"))
+"""
+
+
+@pytest.fixture(scope="module")
+def measured(tmp_path_factory):
+    return _yade_script(tmp_path_factory.mktemp("switches"), PULL_AND_SLIP, timeout=300)
+
+
+def test_blade_adhesion_holds_soil_on_the_steel_with_the_jkr_pull_off(measured):
+    import math
+    pull = measured["pull"]
+    for soil in ("soil_plough", "soil_pan"):
+        assert pull[f"{soil}_steel_0.0"] < 1e-6, pull
+        for gamma_jkr in (2.0, 8.0):
+            # sphere on a plane: R* = the sphere's radius (10 mm)
+            assert pull[f"{soil}_steel_{gamma_jkr}"] == pytest.approx(
+                1.5 * math.pi * gamma_jkr * 0.01, rel=0.03), pull
+        assert pull[f"{soil}_steel_8.0"] / pull[f"{soil}_steel_2.0"] == pytest.approx(4.0, rel=0.02)
+
+
+def test_blade_adhesion_leaves_straw_and_the_side_walls_alone(measured):
+    pull = measured["pull"]
+    for ba in (0.0, 2.0, 8.0):
+        assert pull[f"straw_steel_{ba}"] < 1e-6, pull
+        assert pull[f"soil_plough_side_wall_{ba}"] < 1e-6, pull
+
+
+def test_straw_soil_friction_extra_adds_to_the_sliding_friction(measured):
+    slip = measured["slip"]
+    for soil in ("soil_plough", "soil_pan"):
+        assert slip[f"{soil}_0.0"] == pytest.approx(0.5, rel=0.01), slip      # Table 4
+        assert slip[f"{soil}_0.3"] == pytest.approx(0.8, rel=0.01), slip
+
+
+@pytest.mark.parametrize("name, r_mean", [("repose", 0.01), ("shear", 0.0025)])
+def test_calibration_wall_adhesion_holds_soil_not_stubble(measured, name, r_mean):
+    import math
+    cal = measured["calibration"]
+    for kind in ("facet", "wall"):
+        for particle in ("soil_plough", "stubble"):
+            assert cal[f"{name}_{particle}_{kind}_0.0"] < 1e-9, cal
+        assert cal[f"{name}_stubble_{kind}_4.0"] < 1e-9, cal
+        # Gamma at the reference size (10 mm) x r_mean / r_reference, on a sphere of r_mean
+        assert cal[f"{name}_soil_plough_{kind}_4.0"] == pytest.approx(
+            1.5 * math.pi * 4.0 * (r_mean / 0.01) * r_mean, rel=0.03), cal
