@@ -9,6 +9,10 @@ fixer. One real YADE process, contacts between single bodies, < 30 s.
   steel, nor soil to the slice's side walls (the mechanism is soil-blade adhesion);
 * ``straw_soil_friction_extra`` [-]: a straw sphere slipping on a soil sphere of either layer
   carries a tangential force of (Table 4's 0.5 + extra) x its normal force.
+* the plough pan (``plow_pan`` 1, ``pan_bond_factor``) and ``rate_dependence`` [-]: a bond between
+  two soil spheres breaks in tension at bond_normal x r^2 (YADE's CohFrictPhys), x pan_bond_factor
+  in the pan (the plough layer's strength with ``plow_pan`` 0), x (1 + k log10(v_tip / 1 m/s)) at
+  the blade tip speed w x 0.245 m with ``rate_dependence`` k.
 
 The calibration scenes' ``wall_surface_energy`` [J/m2] likewise (``scenes.repose`` and
 ``scenes.shear`` ``contact_engines``): soil on the steel (a facet: cylinder, box sides; a wall:
@@ -112,7 +116,37 @@ def calibration_pull_off(name, wall_surface_energy, particle, kind):
     return pull(install, ids[particle], ids[sc.STEEL], p["r_mean"], 30, kind)
 
 
-out = {"pull": {}, "slip": {}, "calibration": {}}
+def bond_break(soil, **mech):
+    # two soil spheres of one layer, touching (overlap 10 um) when the scene's law bonds them at
+    # its first step, pulled apart at 0.1 m/s (both held: the force is the bond's elastic one).
+    # Returns the largest tensile normal force [N] before the bond broke, and whether it broke.
+    p, mset, mat, bonded = scene(**mech)
+    a = O.bodies.append(utils.sphere((0, 0, 0), R_SOIL, material=mat[soil], fixed=True))
+    b = O.bodies.append(utils.sphere((0, 0, 2 * R_SOIL - 1e-5), R_SOIL, material=mat[soil],
+                                     fixed=True))
+    engines(p, mset, mat, bonded)
+    O.run(2, True)
+    O.bodies[b].state.vel = (0, 0, 0.1)
+    fmin, bonded_at_start = 0.0, bool(O.interactions[a, b].phys.cohesionBroken is False)
+    broke = False
+    for k in range(20000):
+        O.step()
+        if not (O.interactions.has(a, b) and O.interactions[a, b].isReal):
+            broke = True
+            break
+        i = O.interactions[a, b]
+        fmin = min(fmin, i.phys.normalForce.dot(i.geom.normal) * (1 if i.geom.normal[2] > 0 else -1))
+    return {"force": -fmin, "bonded": bonded_at_start, "broke": broke,
+            "gap": (O.bodies[b].state.pos - O.bodies[a].state.pos).norm() - 2 * R_SOIL}
+
+
+out = {"pull": {}, "slip": {}, "calibration": {}, "bonds": {}}
+for soil in ("soil_plough", "soil_pan"):
+    out["bonds"][f"{soil}_plain"] = bond_break(soil)
+    out["bonds"][f"{soil}_no_pan"] = bond_break(soil, plow_pan=0)
+    out["bonds"][f"{soil}_rate0.5"] = bond_break(soil, rate_dependence=0.5)
+out["bonds"]["defaults"] = {k: parameters.defaults("tillage")[k] for k in
+                            ("bond_normal", "pan_bond_factor", "rotation_speed")}
 for name in ("repose", "shear"):
     for se in (0.0, 4.0):
         for kind in ("facet", "wall"):
@@ -173,3 +207,20 @@ def test_calibration_wall_adhesion_holds_soil_not_stubble(measured, name, r_mean
         # Gamma at the reference size (10 mm) x r_mean / r_reference, on a sphere of r_mean
         assert cal[f"{name}_soil_plough_{kind}_4.0"] == pytest.approx(
             1.5 * math.pi * 4.0 * (r_mean / 0.01) * r_mean, rel=0.03), cal
+
+
+def test_bonds_break_at_the_pan_and_rate_scaled_strength(measured):
+    import math
+    bonds = measured["bonds"]
+    d = bonds["defaults"]
+    plain = d["bond_normal"] * 0.01 ** 2                        # [N], 10 mm spheres
+    rate = 1.0 + 0.5 * math.log10(d["rotation_speed"] * 0.245 / 1.0)
+    expected = {"soil_plough_plain": plain, "soil_plough_no_pan": plain,
+                "soil_plough_rate0.5": plain * rate,
+                "soil_pan_plain": plain * d["pan_bond_factor"], "soil_pan_no_pan": plain,
+                "soil_pan_rate0.5": plain * d["pan_bond_factor"] * rate}
+    for k, f in expected.items():
+        assert bonds[k]["bonded"], (k, bonds[k])
+        assert bonds[k]["force"] == pytest.approx(f, rel=1e-3), (k, bonds[k], f)
+        assert bonds[k]["broke"] and bonds[k]["gap"] > 0, bonds[k]   # and the spheres parted
+    assert d["pan_bond_factor"] > 1.0 and rate > 1.3
