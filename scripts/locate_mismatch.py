@@ -13,7 +13,9 @@ way. Replicates at a point are averaged; the simulation's replicates give the DE
 residual is set against. ``--scale log`` (default) reads the ratio sim / reference (power, force);
 ``diff`` the difference (a rate in %). ``--model 2fi`` adds the two-factor interactions. Prints
 the paired points, the discrepancy's coefficients and what they say
-(:mod:`paddydem.mismatch`); ``--csv`` writes every paired run beside its point's reference
+(:mod:`paddydem.mismatch`), then the runs regressed on the reference, sim = offset + gain x ref
+(:func:`paddydem.mismatch.gain_offset`: a gain other than 1 is a response that spans more or less
+than the reference's in every factor at once); ``--csv`` writes every paired run beside its point's reference
 (refused if the file exists). Factors are coded on the paired runs' mid-range and half-range, so
 natural units work too; a run table's ``status`` other than 'ok' leaves the run out.
 
@@ -72,6 +74,10 @@ def main(argv=None):
             print(f"note: {a.ref}: {pairs.attrs['unpaired_ref_points']} design point(s) no "
                   f"run of {a.sim} has", file=sys.stderr)
         out = mismatch.locate(pairs, a.factors, a.scale, a.model, a.alpha)
+        try:
+            line = mismatch.gain_offset(pairs, a.factors, a.alpha)
+        except ValueError as exc:
+            line = exc
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -80,6 +86,11 @@ def main(argv=None):
           f" on the {a.model} terms of {', '.join(a.factors)}: R2 {out['R2']:.3f}, "
           f"{out['df_resid']} residual df\n")
     print("\n".join(mismatch.markdown(out, pairs, a.factors, a.response)))
+    print(f"## Gain and offset: {a.response} against the reference\n")
+    if isinstance(line, ValueError):
+        print(f"Not fitted: {line}.\n")
+    else:
+        print("\n".join(mismatch.gain_markdown(line)))
     if a.csv:
         tables.atomic_write_text(Path(a.csv), pairs.to_csv(index=False))
     return 0

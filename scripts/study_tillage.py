@@ -132,8 +132,9 @@ def seed_mismatch_lines(out):
     """Markdown lines: each response's runs against the seed's Table 6 / 8 at the same coded
     points (``paddydem.mismatch``): which factor our discrepancy from the seed follows, on the
     linear terms, and on the two-factor interactions too where the linear terms leave a lack of
-    fit. (The seed's printed runs are EDEM runs, not measurements: this says where our model
-    and the seed's differ, not which is right.)"""
+    fit; then ours regressed on the seed's (``mismatch.gain_offset``: whether ours spans more
+    than the seed's in every factor at once). (The seed's printed runs are EDEM runs, not
+    measurements: this says where our model and the seed's differ, not which is right.)"""
     L = ["## Against the seed's Tables 6 and 8, point by point", "",
          "Every run beside the seed's run at the same coded point; the discrepancy (ln of "
          "ours / the seed's for PC, ours - the seed's for M) regressed on A, B, C "
@@ -158,6 +159,11 @@ def seed_mismatch_lines(out):
         L += [f"### {r.name} against {name} ({fit['model']} terms; {fit['n']} runs at "
               f"{fit['n_points']} points)", ""] + mismatch.markdown(fit, pairs, symbols, r.name,
                                                                      with_points=False)
+        try:
+            L += [f"Ours on the seed's, run by run ({r.name} = offset + gain x the seed's):", ""]
+            L += mismatch.gain_markdown(mismatch.gain_offset(pairs, symbols))
+        except ValueError as exc:
+            L += [f"(No line: {exc}.)", ""]
     return L
 
 

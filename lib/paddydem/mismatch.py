@@ -14,6 +14,12 @@ level offset.
 * :func:`locate` — OLS of the discrepancy on the factors over the runs (so the simulation's
   replicates enter as its DEM scatter), with p-values, and Design-Expert's lack-of-fit test of
   that description against the replicates' scatter (pure error).
+* :func:`gain_offset` — the other reading of the same pairs: the simulated runs regressed on
+  the reference, sim = offset + gain x ref. A gain other than 1 is a model whose response spans
+  more (or less) than the reference's across the whole design, whatever the factor: a part of
+  the response that the model makes proportional where the reference has a constant share (or
+  the reverse). If the line leaves no lack of fit, the replicates' scatter resolves nothing
+  beyond a gain and an offset.
 
 The reference's own scatter is not modelled: its replicates are averaged into one number per
 point (a paper's table gives one value, or near-identical centre runs).
@@ -418,6 +424,135 @@ def _reading(out):
                      "df); the tests take the reference as exact, so part of a lack of fit may "
                      "be the reference's.")
     return lines
+
+
+def gain_offset(pairs, factors, alpha=0.05):
+    """OLS of the simulated runs on the reference at their points: sim = offset + gain x ref
+    (the reference taken as exact, as in :func:`locate`; every run enters, so the simulation's
+    replicates are its scatter). Returns a dict:
+
+    ``gain`` [-] and ``offset`` [the response's unit], each with ``*_se`` and ``*_ci`` (the
+    1 - alpha interval); ``p_gain`` (two-sided t test of gain = 1: the model's response varies
+    as much as the reference's), ``p_offset`` (of offset = 0); ``inverse`` (b, a): the
+    reference read from the simulation, ref = a + b x sim [-, unit]; ``ref_range`` (the
+    reference's lowest and highest point); ``n``, ``n_points``, ``df_resid``, ``R2``,
+    ``resid_sd``; ``exact`` (the line meets every run to round-off: no test); ``pure_error``
+    and ``lack_of_fit`` as in :func:`locate` (the points' means about the line against the
+    replicates' scatter; None without replicates or spare points); ``alpha``; ``reading``
+    (sentences).
+
+    A reference that does not vary over the paired points, or fewer than 3 points, is an error.
+
+    >>> ref = pd.DataFrame({"A": [-1, 0, 1, 0], "P": [10.0, 15.0, 20.0, 15.0]})
+    >>> sim = pd.DataFrame({"A": [-1, 0, 1, 0, 0], "P": [8.0, 15.0, 23.0, 16.0, 15.5]})
+    >>> g = gain_offset(paired(sim, ref, ["A"], "P"), ["A"])
+    >>> round(g["gain"], 3), round(g["offset"], 3), g["p_gain"] < 0.05, g["lack_of_fit"]["p"]
+    (1.5, -7.0, True, 1.0)
+    """
+    import statsmodels.api as sm
+    from scipy import stats
+    if not 0 < alpha < 1:
+        raise ValueError(f"alpha {alpha}: must be in (0, 1)")
+    factors = check_factors(factors)
+    ref, sim = pairs["ref"].astype(float), pairs["sim"].astype(float)
+    ss_pe, df_pe = rsm._pure_error(pairs[factors], sim.to_numpy())
+    n = len(pairs)
+    n_points = n - df_pe
+    if n_points < 3:
+        raise ValueError(f"{n_points} paired design points: a line through the reference needs "
+                         "at least 3")
+    lo, hi = float(ref.min()), float(ref.max())
+    if hi - lo <= 1e-12 * max(1.0, abs(hi)):
+        raise ValueError(f"the reference is {lo:g} at every paired point: no gain to read")
+    fit = sm.OLS(sim, sm.add_constant(ref.to_numpy(), has_constant="add")).fit()
+    offset, gain = (float(v) for v in fit.params)
+    scale_y = max(1.0, float(sim.abs().max()))
+    exact = bool(fit.ssr <= n * (1e-10 * scale_y) ** 2)
+    df_resid = int(fit.df_resid)
+    if exact:
+        se_o = se_g = 0.0
+        p_gain = p_offset = float("nan")
+        ci_o, ci_g = (offset, offset), (gain, gain)
+    else:
+        se_o, se_g = (float(v) for v in fit.bse)
+        tq = stats.t.ppf(1 - alpha / 2, df_resid)
+        ci_o, ci_g = (offset - tq * se_o, offset + tq * se_o), (gain - tq * se_g, gain + tq * se_g)
+        p_gain = float(2 * stats.t.sf(abs(gain - 1.0) / se_g, df_resid))
+        p_offset = float(2 * stats.t.sf(abs(offset) / se_o, df_resid)) if se_o > 0 else float("nan")
+    pure = lof = None
+    if df_pe > 0:
+        identical = ss_pe <= df_pe * (1e-10 * scale_y) ** 2
+        pure = {"sd": float(np.sqrt(ss_pe / df_pe)), "df": df_pe, "identical": bool(identical)}
+        df_lof = n_points - 2
+        if df_lof > 0 and not identical and not exact:
+            F = ((fit.ssr - ss_pe) / df_lof) / (ss_pe / df_pe)
+            lof = {"F": float(F), "df": df_lof, "p": float(stats.f.sf(F, df_lof, df_pe))}
+    out = {"gain": gain, "gain_se": se_g, "gain_ci": ci_g, "p_gain": p_gain,
+           "offset": offset, "offset_se": se_o, "offset_ci": ci_o, "p_offset": p_offset,
+           "inverse": (1.0 / gain, -offset / gain) if gain != 0 else (float("nan"), float("nan")),
+           "ref_range": (lo, hi), "n": n, "n_points": int(n_points), "df_resid": df_resid,
+           "R2": float(fit.rsquared), "resid_sd": float(np.sqrt(fit.ssr / df_resid)) if df_resid
+           else float("nan"), "exact": exact, "pure_error": pure, "lack_of_fit": lof,
+           "alpha": alpha}
+    out["reading"] = _gain_reading(out)
+    return out
+
+
+def _gain_reading(g):
+    alpha = g["alpha"]
+    level = f"{100 * (1 - alpha):g} %"
+    lo, hi = g["ref_range"]
+    line = (f"sim = {g['offset']:+.4g} + {g['gain']:.4g} x ref over the reference's "
+            f"{lo:.4g} .. {hi:.4g}")
+    if g["exact"]:
+        return [line + ": exact (every run on the line; no scatter to test against)."]
+    L = [line + f" (gain {level} CI {g['gain_ci'][0]:.3g} .. {g['gain_ci'][1]:.3g}, "
+                f"offset {g['offset_ci'][0]:+.4g} .. {g['offset_ci'][1]:+.4g}; R2 {g['R2']:.3f})."]
+    b, a = g["inverse"]
+    if g["p_gain"] < alpha:
+        more = g["gain"] > 1
+        L.append(f"The gain differs from 1 (p {g['p_gain']:.3g}): across the design the "
+                 f"simulation's response spans {g['gain']:.2f} x the reference's, "
+                 + ("steeper in every factor at once. A model part that grows with the factors "
+                    "where the reference has one that does not (a constant share the model "
+                    "lacks: ref = "
+                    if more else
+                    "flatter in every factor at once. The model has a constant share the "
+                    "reference lacks, or misses a part that grows with the factors (ref = ")
+                 + f"{a:+.4g} + {b:.4g} x sim).")
+    else:
+        L.append(f"The gain's difference from 1 is not significant at p < {alpha:g} (p "
+                 f"{g['p_gain']:.3g}; {level} CI {g['gain_ci'][0]:.3g} .. {g['gain_ci'][1]:.3g})"
+                 + (f"; the offset {g['offset']:+.4g} (p {g['p_offset']:.3g}) is a level shift."
+                    if g["p_offset"] < alpha else "."))
+    lof, pure = g["lack_of_fit"], g["pure_error"]
+    if pure is not None and pure["identical"]:
+        L.append("The simulated replicates are identical: no scatter to test the line against.")
+    elif lof is not None:
+        test = (f"(replicate sd {pure['sd']:.3g}, residual sd {g['resid_sd']:.3g}; lack of fit "
+                f"F {lof['F']:.2f}, p {lof['p']:.3g})")
+        if lof["p"] < alpha:
+            L.append(f"The points lie off the line by more than the replicate scatter {test}: a "
+                     "gain and an offset are not the whole mismatch; the factors' own terms "
+                     "(above) say where the rest lies.")
+        else:
+            L.append(f"The points lie on the line within the replicate scatter {test}: this "
+                     "scatter resolves no mismatch beyond a gain and an offset.")
+    elif pure is None:
+        L.append("No replicates: the line's residual cannot be set against the DEM scatter.")
+    return L
+
+
+def gain_markdown(g):
+    """Markdown lines of :func:`gain_offset`: a table of the gain and the offset, and its
+    reading."""
+    level = f"{100 * (1 - g['alpha']):g} %"
+    fmt = (lambda v: "-") if g["exact"] else (lambda v: f"{v:.3g}")
+    return ["| term | estimate | se | " + level + " CI | p (null) |", "|---|---|---|---|---|",
+            f"| gain | {g['gain']:.4g} | {fmt(g['gain_se'])} | {g['gain_ci'][0]:.4g} .. "
+            f"{g['gain_ci'][1]:.4g} | {fmt(g['p_gain'])} (1) |",
+            f"| offset | {g['offset']:+.4g} | {fmt(g['offset_se'])} | {g['offset_ci'][0]:+.4g} .. "
+            f"{g['offset_ci'][1]:+.4g} | {fmt(g['p_offset'])} (0) |", ""] + g["reading"] + [""]
 
 
 def markdown(out, pairs, factors, response="", with_points=True):

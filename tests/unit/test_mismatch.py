@@ -255,3 +255,75 @@ def test_two_study_folders_with_seeds_raise_no_left_out_factor_warning(load_scri
     assert lm.main([str(til / "heavy_straw_study_2026-12-21"), str(til / "standard_study_2026-12-16_closed_fd13"),
                     "--factors", *FACTORS, "--response", "r.power_total_0.9m_kW"]) == 0
     assert "a factor left out?" not in capsys.readouterr().err
+
+
+AREAL = paths.DATA / "tillage" / "areal_study_2026-12-25"
+
+
+def gained(rng, gain, offset, noise=0.3, centre=5):
+    """(sim, ref): the reference is Eq. (1) at a Box-Behnken's points; the simulation
+    offset + gain x it, with a normal DEM scatter of ``noise`` kW."""
+    coded = designs.box_behnken(3, center=centre)
+    ref = pd.DataFrame(coded, columns=FACTORS).assign(P=seed_power(coded))
+    sim = ref.assign(P=offset + gain * ref["P"] + noise * rng.standard_normal(len(ref)))
+    return mismatch.paired(sim, ref.drop_duplicates(FACTORS), FACTORS, "P")
+
+
+def test_a_concealed_gain_and_offset_are_found_and_leave_no_lack_of_fit():
+    rng = np.random.default_rng(11)
+    fits = [mismatch.gain_offset(gained(rng, 1.4, -6.0), FACTORS) for _ in range(100)]
+    assert np.mean([g["gain"] for g in fits]) == pytest.approx(1.4, abs=0.01)
+    assert np.mean([g["offset"] for g in fits]) == pytest.approx(-6.0, abs=0.2)
+    assert sum(g["p_gain"] < 0.05 for g in fits) >= 95
+    # the line is the whole mismatch: its lack of fit is no more frequent than the test's 5 %
+    assert sum(g["lack_of_fit"]["p"] < 0.05 for g in fits) <= 12
+    # the interval covers the concealed gain about as often as it says
+    assert sum(g["gain_ci"][0] <= 1.4 <= g["gain_ci"][1] for g in fits) >= 88
+    # and the fit is the OLS of the runs on their reference
+    p = gained(np.random.default_rng(12), 1.4, -6.0)
+    g = mismatch.gain_offset(p, FACTORS)
+    assert [g["gain"], g["offset"]] == pytest.approx(np.polyfit(p["ref"], p["sim"], 1), rel=1e-9)
+    assert g["inverse"] == pytest.approx((1 / g["gain"], -g["offset"] / g["gain"]))
+    assert "differs from 1" in " ".join(g["reading"])
+
+
+def test_no_gain_is_found_where_none_was_put_and_a_factor_effect_is_not_a_gain():
+    rng = np.random.default_rng(13)
+    plain = [mismatch.gain_offset(gained(rng, 1.0, 0.0), FACTORS) for _ in range(100)]
+    assert sum(g["p_gain"] < 0.05 for g in plain) <= 12
+    # a mismatch in one factor alone (the seed's power x exp(0.15 C)) leaves the line a lack of fit
+    rng = np.random.default_rng(14)
+    rate = [mismatch.gain_offset(mismatch.paired(*study(rng, lambda A, B, C: 0.15 * C), FACTORS,
+                                                 "P"), FACTORS) for _ in range(50)]
+    assert sum(g["lack_of_fit"]["p"] < 0.05 for g in rate) >= 40
+
+
+def test_a_line_needs_three_points_and_a_reference_that_varies():
+    ref = pd.DataFrame({"A": [-1.0, 1.0, 0.0], "P": [10.0, 10.0, 10.0]})
+    sim = ref.assign(P=[9.0, 11.0, 10.5])
+    with pytest.raises(ValueError, match="10 at every paired point"):
+        mismatch.gain_offset(mismatch.paired(sim, ref, ["A"], "P"), ["A"])
+    with pytest.raises(ValueError, match="at least 3"):
+        mismatch.gain_offset(mismatch.paired(sim[:2], ref[:2].assign(P=[10.0, 12.0]), ["A"], "P"),
+                             ["A"])
+
+
+def test_the_areal_study_against_table6_has_no_significant_gain_and_a_lack_of_fit(load_script, capsys):
+    """Reference values printed by
+    ``PYTHONPATH=lib /usr/bin/python3 scripts/locate_mismatch.py data/tillage/areal_study_2026-12-25
+    data/paper/table06_power.csv --factors A B C --response r.power_total_0.9m_kW --ref-response PC_kW``
+    (2026-12-25 d): sim = -4.64 + 1.255 x the seed's (gain p 0.076), and the points lie off that
+    line (lack of fit p 0.013): the mismatch is not one gain; it follows A and C (the factor terms)."""
+    lm = load_script("locate_mismatch")
+    assert lm.main([str(AREAL), str(TABLE6), "--factors", *FACTORS, "--response",
+                    "r.power_total_0.9m_kW", "--ref-response", "PC_kW"]) == 0
+    text = capsys.readouterr().out
+    assert "## Gain and offset" in text and "a gain and an offset are not the whole mismatch" in text
+    sim = mismatch.read_runs(AREAL, FACTORS, "r.power_total_0.9m_kW")
+    ref = mismatch.read_runs(TABLE6, FACTORS, "PC_kW")
+    g = mismatch.gain_offset(mismatch.paired(sim, ref, FACTORS, "r.power_total_0.9m_kW", "PC_kW"),
+                             FACTORS)
+    assert g["n"] == 17 and g["n_points"] == 13
+    assert g["gain"] == pytest.approx(1.255, abs=0.001) and g["p_gain"] == pytest.approx(0.0759, rel=0.01)
+    assert g["offset"] == pytest.approx(-4.637, abs=0.001)
+    assert g["lack_of_fit"]["p"] == pytest.approx(0.0132, rel=0.01)

@@ -174,3 +174,6 @@ def test_report_names_the_runs_outside_the_band_and_where_they_differ_from_the_s
     assert "The mismatch follows C: sim / reference changes by +9.4 %" in pc
     assert "The mismatch follows A:C" in pc
     assert "table08_burial.csv (linear terms" in m and "The mismatch follows B: sim - reference" in m
+    # and ours on the seed's, run by run (mismatch.gain_offset), after each factor model
+    assert "Ours on the seed's, run by run (PC = offset + gain x the seed's)" in pc
+    assert "| gain |" in pc and "| gain |" in m and "sim = " in pc
