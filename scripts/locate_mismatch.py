@@ -14,8 +14,8 @@ residual is set against. ``--scale log`` (default) reads the ratio sim / referen
 ``diff`` the difference (a rate in %). ``--model 2fi`` adds the two-factor interactions. Prints
 the paired points, the discrepancy's coefficients and what they say
 (:mod:`paddydem.mismatch`), then the runs regressed on the reference, sim = offset + gain x ref
-(:func:`paddydem.mismatch.gain_offset`: a gain other than 1 is a response that spans more or less
-than the reference's in every factor at once); ``--csv`` writes every paired run beside its point's reference
+(:func:`paddydem.mismatch.gain_offset`: a gain other than 1 is a response that changes more or
+less than the reference's between the design points, on average over the design); ``--csv`` writes every paired run beside its point's reference
 (refused if the file exists). Factors are coded on the paired runs' mid-range and half-range, so
 natural units work too; a run table's ``status`` other than 'ok' leaves the run out.
 

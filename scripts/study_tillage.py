@@ -132,8 +132,8 @@ def seed_mismatch_lines(out):
     """Markdown lines: each response's runs against the seed's Table 6 / 8 at the same coded
     points (``paddydem.mismatch``): which factor our discrepancy from the seed follows, on the
     linear terms, and on the two-factor interactions too where the linear terms leave a lack of
-    fit; then ours regressed on the seed's (``mismatch.gain_offset``: whether ours spans more
-    than the seed's in every factor at once). (The seed's printed runs are EDEM runs, not
+    fit; then ours regressed on the seed's (``mismatch.gain_offset``: whether ours changes more
+    than the seed's between the points, on average over the design). (The seed's printed runs are EDEM runs, not
     measurements: this says where our model and the seed's differ, not which is right.)"""
     L = ["## Against the seed's Tables 6 and 8, point by point", "",
          "Every run beside the seed's run at the same coded point; the discrepancy (ln of "

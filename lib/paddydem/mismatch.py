@@ -15,11 +15,12 @@ level offset.
   replicates enter as its DEM scatter), with p-values, and Design-Expert's lack-of-fit test of
   that description against the replicates' scatter (pure error).
 * :func:`gain_offset` — the other reading of the same pairs: the simulated runs regressed on
-  the reference, sim = offset + gain x ref. A gain other than 1 is a model whose response spans
-  more (or less) than the reference's across the whole design, whatever the factor: a part of
-  the response that the model makes proportional where the reference has a constant share (or
-  the reverse). If the line leaves no lack of fit, the replicates' scatter resolves nothing
-  beyond a gain and an offset.
+  the reference, sim = offset + gain x ref. A gain other than 1 is a model whose response
+  changes more (or less) than the reference's between the design points, on average over the
+  design (the factor terms say which factors carry it); the level is sim - ref at the
+  reference's mean. If the line leaves no lack of fit, the replicates' scatter resolves nothing
+  beyond a gain and an offset, and a gain with an offset of the other sign reads as a part that
+  does not change over the design, which one of the two has and the other lacks.
 
 The reference's own scatter is not modelled: its replicates are averaged into one number per
 point (a paper's table gives one value, or near-identical centre runs).
@@ -294,11 +295,15 @@ def locate(pairs, factors, scale="log", model="linear", alpha=0.05):
         raise ValueError(f"{n_points} paired design points: at least {k + 2} are needed for the "
                          f"{model} model's {k} term(s), its intercept and a residual")
     _check_rank(X)
-    fit = sm.OLS(y, X).fit()
+    with np.errstate(over="ignore", invalid="ignore"):
+        fit = sm.OLS(y, X).fit()
+    _check_finite(fit, _size(pairs["sim"], pairs["ref"]))
     # an exact fit (a constant factor between two tables, a deterministic rerun): no scatter,
     # so no test; what is not zero is then the mismatch
-    scale_y = max(1.0, float(y.abs().max()))
-    exact = bool(fit.ssr <= n * (1e-10 * scale_y) ** 2)
+    # round-off relative to the responses (a log ratio is relative already): a fit of tiny
+    # SI values (m3) with real scatter is no exact fit, and huge ones do not overflow
+    scale_y = 1.0 if scale == "log" else _size(pairs["sim"], pairs["ref"])
+    exact = _round_off(fit.ssr, n, scale_y)
     ci = fit.conf_int(alpha)
     table = pd.DataFrame({"coef": fit.params, "se": fit.bse, "t": fit.tvalues, "p": fit.pvalues,
                           "ci_low": ci[0], "ci_high": ci[1]})
@@ -316,7 +321,7 @@ def locate(pairs, factors, scale="log", model="linear", alpha=0.05):
     # lack of fit: the residual split into pure error and the points' means about the model
     pure = lof = None
     if df_pe > 0:
-        identical = ss_pe <= df_pe * (1e-10 * scale_y) ** 2
+        identical = _round_off(ss_pe, df_pe, scale_y)
         pure = {"sd": float(np.sqrt(ss_pe / df_pe)), "df": df_pe, "identical": bool(identical)}
         df_lof = n_points - (k + 1)
         if df_lof > 0 and not identical and not exact:
@@ -431,15 +436,19 @@ def gain_offset(pairs, factors, alpha=0.05):
     (the reference taken as exact, as in :func:`locate`; every run enters, so the simulation's
     replicates are its scatter). Returns a dict:
 
-    ``gain`` [-] and ``offset`` [the response's unit], each with ``*_se`` and ``*_ci`` (the
-    1 - alpha interval); ``p_gain`` (two-sided t test of gain = 1: the model's response varies
-    as much as the reference's), ``p_offset`` (of offset = 0); ``inverse`` (b, a): the
-    reference read from the simulation, ref = a + b x sim [-, unit]; ``ref_range`` (the
-    reference's lowest and highest point); ``n``, ``n_points``, ``df_resid``, ``R2``,
-    ``resid_sd``; ``exact`` (the line meets every run to round-off: no test); ``pure_error``
+    ``gain`` [-] and ``offset`` [the response's unit; sim at ref = 0, an extrapolation], each
+    with ``*_se`` and ``*_ci`` (the 1 - alpha interval); ``p_gain`` (two-sided t test of
+    gain = 1: the model's response varies as much as the reference's), ``p_offset`` (of
+    offset = 0); ``level`` (sim - ref on the line at the reference's mean ``ref_mean``, the
+    level shift where the data are) with ``level_se``, ``level_ci``, ``p_level``; ``inverse``
+    (b, a): the same line solved for the reference, ref = a + b x sim (not the regression of the
+    reference on the simulation); ``ref_range`` (the reference's lowest and highest point);
+    ``n``, ``n_points``, ``df_resid``, ``R2``, ``resid_sd``; ``exact`` (the line meets every run
+    to round-off, relative to the responses' size: no test); ``pure_error``, ``ref_scatter``
     and ``lack_of_fit`` as in :func:`locate` (the points' means about the line against the
     replicates' scatter; None without replicates or spare points); ``alpha``; ``reading``
-    (sentences).
+    (sentences). With a lack of fit the intervals count the points' departures from the line as
+    run scatter (Design-Expert's convention): read them as rough.
 
     A reference that does not vary over the paired points, or fewer than 3 points, is an error.
 
@@ -448,6 +457,8 @@ def gain_offset(pairs, factors, alpha=0.05):
     >>> g = gain_offset(paired(sim, ref, ["A"], "P"), ["A"])
     >>> round(g["gain"], 3), round(g["offset"], 3), g["p_gain"] < 0.05, g["lack_of_fit"]["p"]
     (1.5, -7.0, True, 1.0)
+    >>> round(g["level"], 3)             # sim - ref at the reference's mean (15)
+    0.5
     """
     import statsmodels.api as sm
     from scipy import stats
@@ -455,6 +466,7 @@ def gain_offset(pairs, factors, alpha=0.05):
         raise ValueError(f"alpha {alpha}: must be in (0, 1)")
     factors = check_factors(factors)
     ref, sim = pairs["ref"].astype(float), pairs["sim"].astype(float)
+    size = _size(sim, ref)
     ss_pe, df_pe = rsm._pure_error(pairs[factors], sim.to_numpy())
     n = len(pairs)
     n_points = n - df_pe
@@ -462,26 +474,40 @@ def gain_offset(pairs, factors, alpha=0.05):
         raise ValueError(f"{n_points} paired design points: a line through the reference needs "
                          "at least 3")
     lo, hi = float(ref.min()), float(ref.max())
-    if hi - lo <= 1e-12 * max(1.0, abs(hi)):
+    if hi - lo <= 1e-12 * max(abs(lo), abs(hi)):
         raise ValueError(f"the reference is {lo:g} at every paired point: no gain to read")
-    fit = sm.OLS(sim, sm.add_constant(ref.to_numpy(), has_constant="add")).fit()
+    r_mean = float(pairs.drop_duplicates(factors)["ref"].mean())
+    with np.errstate(over="ignore", invalid="ignore"):
+        fit = sm.OLS(sim, sm.add_constant(ref.to_numpy(), has_constant="add")).fit()
+    _check_finite(fit, size)
     offset, gain = (float(v) for v in fit.params)
-    scale_y = max(1.0, float(sim.abs().max()))
-    exact = bool(fit.ssr <= n * (1e-10 * scale_y) ** 2)
+    exact = _round_off(fit.ssr, n, size)
     df_resid = int(fit.df_resid)
+    level = offset + (gain - 1.0) * r_mean
     if exact:
-        se_o = se_g = 0.0
-        p_gain = p_offset = float("nan")
-        ci_o, ci_g = (offset, offset), (gain, gain)
+        offset = 0.0 if abs(offset) <= 1e-9 * size else offset
+        level = 0.0 if abs(level) <= 1e-9 * size else level
+        se_o = se_g = se_l = 0.0
+        p_gain = p_offset = p_level = float("nan")
+        ci_o, ci_g, ci_l = (offset, offset), (gain, gain), (level, level)
     else:
         se_o, se_g = (float(v) for v in fit.bse)
+        cov = fit.cov_params().to_numpy()
+        at_mean = np.array([1.0, r_mean])
+        with np.errstate(over="ignore", invalid="ignore"):
+            se_l = float(np.sqrt(at_mean @ cov @ at_mean))
         tq = stats.t.ppf(1 - alpha / 2, df_resid)
         ci_o, ci_g = (offset - tq * se_o, offset + tq * se_o), (gain - tq * se_g, gain + tq * se_g)
-        p_gain = float(2 * stats.t.sf(abs(gain - 1.0) / se_g, df_resid))
-        p_offset = float(2 * stats.t.sf(abs(offset) / se_o, df_resid)) if se_o > 0 else float("nan")
+        ci_l = (level - tq * se_l, level + tq * se_l)
+
+        def two_sided(t):
+            return float(2 * stats.t.sf(abs(t), df_resid))
+        p_gain = two_sided((gain - 1.0) / se_g)
+        p_offset = two_sided(offset / se_o) if se_o > 0 else float("nan")
+        p_level = two_sided(level / se_l) if se_l > 0 else float("nan")
     pure = lof = None
     if df_pe > 0:
-        identical = ss_pe <= df_pe * (1e-10 * scale_y) ** 2
+        identical = _round_off(ss_pe, df_pe, size)
         pure = {"sd": float(np.sqrt(ss_pe / df_pe)), "df": df_pe, "identical": bool(identical)}
         df_lof = n_points - 2
         if df_lof > 0 and not identical and not exact:
@@ -489,49 +515,89 @@ def gain_offset(pairs, factors, alpha=0.05):
             lof = {"F": float(F), "df": df_lof, "p": float(stats.f.sf(F, df_lof, df_pe))}
     out = {"gain": gain, "gain_se": se_g, "gain_ci": ci_g, "p_gain": p_gain,
            "offset": offset, "offset_se": se_o, "offset_ci": ci_o, "p_offset": p_offset,
+           "level": level, "level_se": se_l, "level_ci": ci_l, "p_level": p_level,
+           "ref_mean": r_mean,
            "inverse": (1.0 / gain, -offset / gain) if gain != 0 else (float("nan"), float("nan")),
            "ref_range": (lo, hi), "n": n, "n_points": int(n_points), "df_resid": df_resid,
            "R2": float(fit.rsquared), "resid_sd": float(np.sqrt(fit.ssr / df_resid)) if df_resid
-           else float("nan"), "exact": exact, "pure_error": pure, "lack_of_fit": lof,
+           else float("nan"), "exact": exact, "pure_error": pure,
+           "ref_scatter": _ref_scatter(pairs, "diff", factors), "lack_of_fit": lof,
            "alpha": alpha}
     out["reading"] = _gain_reading(out)
     return out
+
+
+def _check_finite(fit, size):
+    """Raise if the fit's sums of squares overflowed (responses near 1e154 and beyond)."""
+    if not (np.isfinite(fit.ssr) and np.all(np.isfinite(fit.bse))):
+        raise ValueError(f"the responses (up to {size:.3g}) overflow the fit's sums of squares: "
+                         "give them in a larger unit")
+
+
+def _size(*columns):
+    """The responses' size [their unit]: the largest magnitude (round-off is relative to it)."""
+    return max(float(np.nanmax(np.abs(np.asarray(c, float)))) for c in columns) or 1.0
+
+
+def _round_off(ss, n, size):
+    """True if a sum of ``n`` squares is round-off of numbers of this ``size``: rms <= 1e-10 x
+    size (compared as roots, so nothing overflows or underflows)."""
+    return bool(np.sqrt(ss / max(n, 1)) <= 1e-10 * size)
+
+
+def _line(a, b, x):
+    """'a + b x X' with one sign between the terms."""
+    return f"{a:+.4g} {'-' if b < 0 else '+'} {abs(b):.4g} x {x}"
 
 
 def _gain_reading(g):
     alpha = g["alpha"]
     level = f"{100 * (1 - alpha):g} %"
     lo, hi = g["ref_range"]
-    line = (f"sim = {g['offset']:+.4g} + {g['gain']:.4g} x ref over the reference's "
-            f"{lo:.4g} .. {hi:.4g}")
+    line = f"sim = {_line(g['offset'], g['gain'], 'ref')} over the reference's {lo:.4g} .. {hi:.4g}"
     if g["exact"]:
         return [line + ": exact (every run on the line; no scatter to test against)."]
-    L = [line + f" (gain {level} CI {g['gain_ci'][0]:.3g} .. {g['gain_ci'][1]:.3g}, "
-                f"offset {g['offset_ci'][0]:+.4g} .. {g['offset_ci'][1]:+.4g}; R2 {g['R2']:.3f})."]
-    b, a = g["inverse"]
-    if g["p_gain"] < alpha:
-        more = g["gain"] > 1
-        L.append(f"The gain differs from 1 (p {g['p_gain']:.3g}): across the design the "
-                 f"simulation's response spans {g['gain']:.2f} x the reference's, "
-                 + ("steeper in every factor at once. A model part that grows with the factors "
-                    "where the reference has one that does not (a constant share the model "
-                    "lacks: ref = "
-                    if more else
-                    "flatter in every factor at once. The model has a constant share the "
-                    "reference lacks, or misses a part that grows with the factors (ref = ")
-                 + f"{a:+.4g} + {b:.4g} x sim).")
-    else:
-        L.append(f"The gain's difference from 1 is not significant at p < {alpha:g} (p "
-                 f"{g['p_gain']:.3g}; {level} CI {g['gain_ci'][0]:.3g} .. {g['gain_ci'][1]:.3g})"
-                 + (f"; the offset {g['offset']:+.4g} (p {g['p_offset']:.3g}) is a level shift."
-                    if g["p_offset"] < alpha else "."))
+    gl, gh = g["gain_ci"]
+    L = [line + f" (gain {level} CI {gl:.4g} .. {gh:.4g}; R2 {g['R2']:.3f})."]
     lof, pure = g["lack_of_fit"], g["pure_error"]
+    off_line = lof is not None and lof["p"] < alpha
+    if gl <= 0:
+        L.append("The simulation does not follow the reference across these points (the gain's "
+                 "interval reaches 0 or below): no gain to read; see the factor terms.")
+    elif g["p_gain"] < alpha:
+        L.append(f"The gain differs from 1 (p {g['p_gain']:.3g}): between the design points the "
+                 f"simulation's response changes {g['gain']:.3g} x as much as the reference's, on "
+                 "average over the design (the factor terms say which factors carry it).")
+        if lof is not None and not off_line:
+            # the line is all the replicates resolve: say what a gain and an offset could be
+            if not g["p_offset"] < alpha:
+                L.append("The offset is not significant: sim ~ gain x ref, a uniform ratio.")
+            elif (g["gain"] > 1) == (g["offset"] < 0):
+                share = -g["offset"] / g["gain"] if g["gain"] > 1 else g["offset"]
+                whose = "the reference has and the model lacks" if g["gain"] > 1 else \
+                    "the model has and the reference lacks"
+                L.append(f"As if a part of about {abs(share):.4g} that does not change over the "
+                         f"design were one {whose} (or the changing part were {g['gain']:.3g} x "
+                         "in the model).")
+            else:
+                L.append("Gain and offset move the same way: the model reads "
+                         + ("higher and steeper" if g["gain"] > 1 else "lower and flatter")
+                         + " than the reference.")
+    else:
+        L.append(f"The gain's difference from 1 is not significant at p < {alpha:g} "
+                 f"(p {g['p_gain']:.3g}).")
+    L.append(f"At the reference's mean ({g['ref_mean']:.4g}) sim - ref on the line is "
+             f"{g['level']:+.4g} ({level} CI {g['level_ci'][0]:+.4g} .. {g['level_ci'][1]:+.4g}"
+             + (f"; p {g['p_level']:.3g}): a level shift." if g["p_level"] < alpha
+                else f"), not significant at p < {alpha:g}."))
     if pure is not None and pure["identical"]:
-        L.append("The simulated replicates are identical: no scatter to test the line against.")
+        L.append("The simulated replicates are identical (one packing seed?): no scatter to test "
+                 "the line against, and the p-values count them as independent runs, which they "
+                 "are not.")
     elif lof is not None:
         test = (f"(replicate sd {pure['sd']:.3g}, residual sd {g['resid_sd']:.3g}; lack of fit "
                 f"F {lof['F']:.2f}, p {lof['p']:.3g})")
-        if lof["p"] < alpha:
+        if off_line:
             L.append(f"The points lie off the line by more than the replicate scatter {test}: a "
                      "gain and an offset are not the whole mismatch; the factors' own terms "
                      "(above) say where the rest lies.")
@@ -539,20 +605,31 @@ def _gain_reading(g):
             L.append(f"The points lie on the line within the replicate scatter {test}: this "
                      "scatter resolves no mismatch beyond a gain and an offset.")
     elif pure is None:
-        L.append("No replicates: the line's residual cannot be set against the DEM scatter.")
+        L.append("No replicates: the line cannot be checked against the DEM scatter; see the "
+                 "factor terms.")
+    rs = g["ref_scatter"]
+    if rs is not None:
+        L.append(f"The reference's own replicates scatter by sd {rs['sd']:.3g} ({rs['df']} df); "
+                 "the line takes the reference as exact, so part of a lack of fit may be the "
+                 "reference's, and its scatter pulls the gain towards 0.")
     return L
 
 
 def gain_markdown(g):
-    """Markdown lines of :func:`gain_offset`: a table of the gain and the offset, and its
-    reading."""
+    """Markdown lines of :func:`gain_offset`: a table of the gain, the offset (at ref = 0) and
+    the level (sim - ref at the reference's mean), and its reading."""
     level = f"{100 * (1 - g['alpha']):g} %"
-    fmt = (lambda v: "-") if g["exact"] else (lambda v: f"{v:.3g}")
-    return ["| term | estimate | se | " + level + " CI | p (null) |", "|---|---|---|---|---|",
-            f"| gain | {g['gain']:.4g} | {fmt(g['gain_se'])} | {g['gain_ci'][0]:.4g} .. "
-            f"{g['gain_ci'][1]:.4g} | {fmt(g['p_gain'])} (1) |",
-            f"| offset | {g['offset']:+.4g} | {fmt(g['offset_se'])} | {g['offset_ci'][0]:+.4g} .. "
-            f"{g['offset_ci'][1]:+.4g} | {fmt(g['p_offset'])} (0) |", ""] + g["reading"] + [""]
+
+    def fmt(v):
+        return "-" if g["exact"] else f"{v:.3g}"
+    rows = [("gain", "gain", "1", ""), ("offset (at ref = 0)", "offset", "0", "+"),
+            (f"level (sim - ref at ref {g['ref_mean']:.4g})", "level", "0", "+")]
+    L = ["| term | estimate | se | " + level + " CI | p (null) |", "|---|---|---|---|---|"]
+    for label, k, null, sign in rows:
+        lo, hi = g[f"{k}_ci"]
+        L.append(f"| {label} | {g[k]:{sign}.4g} | {fmt(g[f'{k}_se'])} | {lo:{sign}.4g} .. "
+                 f"{hi:{sign}.4g} | {fmt(g['p_' + k])} ({null}) |")
+    return L + [""] + g["reading"] + [""]
 
 
 def markdown(out, pairs, factors, response="", with_points=True):

@@ -5,8 +5,10 @@ fixer. One real YADE process, contacts between single bodies, < 30 s.
 
 * ``blade_adhesion`` [J/m2]: a soil sphere (either layer) resting on a steel facet is held by
   the DMT pull-off force 4 pi gamma R with gamma = 3/8 of the surface energy, i.e. the JKR
-  pull-off 3/2 pi Gamma R of a sphere on a plane; 0 without it. Straw does not stick to the
-  steel, nor soil to the slice's side walls (the mechanism is soil-blade adhesion);
+  pull-off 3/2 pi Gamma R of a sphere on a plane (Gamma read as EDEM's JKR surface energy, the
+  work of adhesion); 0 without it. Straw and stubble do not stick to the steel, nor soil to the
+  slice's side walls or the bin's floor and end walls (the mechanism is soil-blade adhesion); at
+  the defaults no pair has any adhesion;
 * ``straw_soil_friction_extra`` [-]: a straw sphere slipping on a soil sphere of either layer
   carries a tangential force of (Table 4's 0.5 + extra) x its normal force.
 * the plough pan (``plow_pan`` 1, ``pan_bond_factor``) and ``rate_dependence`` [-]: a bond between
@@ -45,15 +47,16 @@ def scene(**mech):
 
 def engines(p, mset, mat, bonded):
     loop, extra = tillage.contact_engines(p, mset, mat, bonded)
-    O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()]),
+    O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb(),
+                                                         Bo1_Wall_Aabb()]),
                  loop, NewtonIntegrator(gravity=(0, 0, 0))] + extra
     O.dt = 1e-6
 
 
-def pull_off(blade_adhesion, particle, wall, radius):
+def pull_off(blade_adhesion, particle, wall, radius, kind="facet"):
     p, mset, mat, bonded = scene(blade_adhesion=blade_adhesion)
     return pull(lambda: engines(p, mset, mat, bonded), mat[particle], mat[wall], radius,
-                3 * p["fixer_period"])
+                3 * p["fixer_period"], kind)
 
 
 def pull(install, particle_id, wall_id, radius, hold, kind="facet"):
@@ -147,6 +150,12 @@ for soil in ("soil_plough", "soil_pan"):
     out["bonds"][f"{soil}_rate0.5"] = bond_break(soil, rate_dependence=0.5)
 out["bonds"]["defaults"] = {k: parameters.defaults("tillage")[k] for k in
                             ("bond_normal", "pan_bond_factor", "rotation_speed")}
+# the plain model has no adhesion anywhere: every pair's DMT gamma at the defaults (it rests on
+# the data files' surface energies, which blade_adhesion 0 does not override)
+p, mset, mat, bonded = scene()
+out["plain_gammas"] = [t["gamma"] for t in materials.pair_table(
+    mset, mat, wall_names=("steel", "side_wall", "bin_wall"), adhesive_walls=("steel",),
+    adhesive_particles=soilbin.SOIL, wall_surface_energy=p["blade_adhesion"]).values()]
 for name in ("repose", "shear"):
     for se in (0.0, 4.0):
         for kind in ("facet", "wall"):
@@ -157,7 +166,11 @@ for ba in (0.0, 2.0, 8.0):
     for particle in ("soil_plough", "soil_pan"):
         out["pull"][f"{particle}_steel_{ba}"] = pull_off(ba, particle, "steel", R_SOIL)
     out["pull"][f"soil_plough_side_wall_{ba}"] = pull_off(ba, "soil_plough", "side_wall", R_SOIL)
+    for kind in ("facet", "wall"):          # the bin's end walls and its floor plane
+        out["pull"][f"soil_pan_bin_wall_{kind}_{ba}"] = pull_off(ba, "soil_pan", "bin_wall", R_SOIL,
+                                                                 kind)
     out["pull"][f"straw_steel_{ba}"] = pull_off(ba, "straw", "steel", R_STRAW)
+    out["pull"][f"stubble_steel_{ba}"] = pull_off(ba, "stubble", "steel", R_STRAW)
 for extra in (0.0, 0.3):
     for soil in ("soil_plough", "soil_pan"):
         out["slip"][f"{soil}_{extra}"] = slip(extra, soil)
@@ -182,11 +195,13 @@ def test_blade_adhesion_holds_soil_on_the_steel_with_the_jkr_pull_off(measured):
         assert pull[f"{soil}_steel_8.0"] / pull[f"{soil}_steel_2.0"] == pytest.approx(4.0, rel=0.02)
 
 
-def test_blade_adhesion_leaves_straw_and_the_side_walls_alone(measured):
+def test_blade_adhesion_leaves_straw_stubble_and_the_bin_alone(measured):
     pull = measured["pull"]
     for ba in (0.0, 2.0, 8.0):
-        assert pull[f"straw_steel_{ba}"] < 1e-6, pull
-        assert pull[f"soil_plough_side_wall_{ba}"] < 1e-6, pull
+        for k in ("straw_steel", "stubble_steel", "soil_plough_side_wall",
+                  "soil_pan_bin_wall_facet", "soil_pan_bin_wall_wall"):
+            assert pull[f"{k}_{ba}"] < 1e-6, (k, pull)
+    assert measured["plain_gammas"] and not any(measured["plain_gammas"])
 
 
 def test_straw_soil_friction_extra_adds_to_the_sliding_friction(measured):

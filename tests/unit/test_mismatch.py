@@ -327,3 +327,65 @@ def test_the_areal_study_against_table6_has_no_significant_gain_and_a_lack_of_fi
     assert g["gain"] == pytest.approx(1.255, abs=0.001) and g["p_gain"] == pytest.approx(0.0759, rel=0.01)
     assert g["offset"] == pytest.approx(-4.637, abs=0.001)
     assert g["lack_of_fit"]["p"] == pytest.approx(0.0132, rel=0.01)
+
+
+def two_factor(sim_of, rng, reps=3, ref_scale=1.0, noise=0.1):
+    """(pairs): a 3x3 reference 10 + 4A + B (times ``ref_scale``) and ``reps`` simulated
+    replicates sim_of(ref) + normal scatter ``noise`` x ``ref_scale`` at each point."""
+    g = np.array([(a, b) for a in (-1, 0, 1) for b in (-1, 0, 1)], float)
+    ref = pd.DataFrame(g, columns=["A", "B"]).assign(P=ref_scale * (10 + 4 * g[:, 0] + g[:, 1]))
+    sim = pd.concat([ref] * reps, ignore_index=True)
+    sim["P"] = sim_of(sim["P"]) + noise * ref_scale * rng.standard_normal(len(sim))
+    return mismatch.paired(sim, ref, ["A", "B"], "P")
+
+
+@pytest.mark.parametrize("sim_of, expect", [
+    # a uniform ratio: a gain, no offset
+    (lambda r: 1.2 * r, ["The gain differs from 1", "a uniform ratio", "a level shift"]),
+    # a constant the reference has and the model lacks (ref = 3 + sim / 1.5)
+    (lambda r: 1.5 * r - 4.5, ["As if a part of about 2.9", "the reference has and the model lacks"]),
+    # the same level, a shift only: the offset at ref = 0 is not what is tested
+    (lambda r: r + 3.0, ["not significant at p < 0.05 (p", "+3", "a level shift"]),
+    # a simulation that runs the other way
+    (lambda r: 30.0 - r, ["does not follow the reference"]),
+])
+def test_the_gain_reading_says_what_the_line_supports(sim_of, expect):
+    g = mismatch.gain_offset(two_factor(sim_of, np.random.default_rng(21)), ["A", "B"])
+    text = " ".join(g["reading"])
+    for e in expect:
+        assert e in text, text
+    assert "+ -" not in text and "- -" not in text
+
+
+def test_the_level_is_tested_where_the_data_are_and_tiny_or_huge_responses_are_handled():
+    # ref 100 .. 110, sim = ref + 3: the intercept at ref = 0 is far off and not significant,
+    # the level at the reference's mean is 3 and significant
+    g = mismatch.gain_offset(two_factor(lambda r: r + 3.0 * 100 / 105, np.random.default_rng(22),
+                                        ref_scale=10.0, noise=0.05), ["A", "B"])
+    assert g["level"] == pytest.approx(3.0 * 100 / 105, abs=0.3) and g["p_level"] < 1e-6
+    assert g["level"] == pytest.approx(g["offset"] + (g["gain"] - 1) * g["ref_mean"])
+    # SI values near 1e-11 with 1 % scatter: not 'exact', the same reading as at unit scale
+    tiny = mismatch.gain_offset(two_factor(lambda r: 1.2 * r, np.random.default_rng(23),
+                                           ref_scale=1e-12), ["A", "B"])
+    unit = mismatch.gain_offset(two_factor(lambda r: 1.2 * r, np.random.default_rng(23)),
+                                ["A", "B"])
+    assert not tiny["exact"] and tiny["gain"] == pytest.approx(unit["gain"], rel=1e-6)
+    assert tiny["p_gain"] == pytest.approx(unit["p_gain"], rel=1e-6)
+    with pytest.raises(ValueError, match="overflow"):
+        mismatch.gain_offset(two_factor(lambda r: 1.2 * r, np.random.default_rng(24),
+                                        ref_scale=1e200), ["A", "B"])
+
+
+def test_identical_replicates_and_a_scattered_reference_are_warned_about():
+    pairs = two_factor(lambda r: 1.2 * r, np.random.default_rng(25), noise=0.0)
+    pairs["sim"] += 0.01 * pairs["A"] ** 2          # off the line, identical within each point
+    text = " ".join(mismatch.gain_offset(pairs, ["A", "B"])["reading"])
+    assert "identical" in text and "count them as independent runs" in text
+    rng = np.random.default_rng(26)
+    g = np.array([(a, b) for a in (-1, 0, 1) for b in (-1, 0, 1)] * 3, float)
+    ref = pd.DataFrame(g, columns=["A", "B"]).assign(P=10 + 4 * g[:, 0] + g[:, 1]
+                                                     + rng.standard_normal(len(g)))
+    sim = ref.assign(P=10 + 4 * g[:, 0] + g[:, 1] + 0.1 * rng.standard_normal(len(g)))
+    text = " ".join(mismatch.gain_offset(mismatch.paired(sim, ref, ["A", "B"], "P"),
+                                         ["A", "B"])["reading"])
+    assert "The reference's own replicates scatter" in text

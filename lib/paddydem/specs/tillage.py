@@ -226,7 +226,8 @@ PARAMS = [
     # --- mechanisms (zero = plain model) ---
     Param("blade_adhesion", 0.0, "J/m2", 0.0, 100.0, "soil-steel surface energy (JKR-equivalent, "
           "DMT gamma = 3/8 of it): both soil layers stick to the blades, hood and board with the "
-          "pull-off 3/2 pi x it x R; straw, stubble and the side walls do not; a new contact sticks "
+          "pull-off 3/2 pi x it x R; straw, stubble, the side walls and the bin's floor and end walls "
+          "do not; a new contact sticks "
           "from the pair fixer's next pass (fixer_period)", "mechanism switch; seed 001 gives none",
           mechanism=True),
     Param("straw_soil_friction_extra", 0.0, "-", -0.5, 1.0, "added to the straw-soil friction "

@@ -28,24 +28,26 @@ def effective_params(params, param_source):
 
 # the scene's materials, in the order materials.create makes them (soil first: the contact laws'
 # global values are the first material's with itself)
-MATERIALS = ("soil_plough", "soil_pan", "straw", "stubble", "steel", "side_wall")
+MATERIALS = ("soil_plough", "soil_pan", "straw", "stubble", "steel", "side_wall", "bin_wall")
 
 
 def material_set(p):
     """The scene's :class:`materials.MaterialSet`: the data files' values with the mechanism
-    ``straw_soil_friction_extra`` [-] added to both soils' straw friction, and the slice's
+    ``straw_soil_friction_extra`` [-] added to both soils' straw friction, the slice's
     ``side_wall`` (steel's stiffness, ``side_wall_friction``, no rolling resistance or adhesion:
     frictionless is a symmetry plane standing for the soil of a full-width shaft's neighbouring
-    flanges)."""
+    flanges) and ``bin_wall``, the bin's floor and end walls: steel in every value, but left out
+    of ``blade_adhesion`` (the soil bin's box is no tiller part)."""
     from paddydem.sim import materials, soilbin
     mset = materials.load()
     if p["straw_soil_friction_extra"]:
         mset = mset.with_pairs({(s, "straw", "static_friction"):
                                 mset.pair(s, "straw", "static_friction") + p["straw_soil_friction_extra"]
                                 for s in soilbin.SOIL}, "straw_soil_friction_extra")
-    return mset.with_copy("side_wall", "steel", "side_wall_friction",
+    mset = mset.with_copy("side_wall", "steel", "side_wall_friction",
                           static_friction=p["side_wall_friction"], rolling_friction=0.0,
                           surface_energy=0.0)
+    return mset.with_copy("bin_wall", "steel", "bin floor and end walls")
 
 
 def contact_engines(p, mset, mat, bonded):
@@ -53,12 +55,13 @@ def contact_engines(p, mset, mat, bonded):
     ``soilbin.bond_strengths``), Hertz-Mindlin for every other pair with rolling resistance
     (``rolling``) and the mechanism ``blade_adhesion`` [J/m2] between soil (both layers) and the
     steel (blades, hood, board); straw and stubble keep their data value against steel (0), the
-    side walls have none."""
+    side walls and the bin's floor and end walls (``bin_wall``) have none."""
     from paddydem.sim import materials, soilbin
     return materials.contact_engines(mset, mat, rolling=bool(p["rolling"]), adhesion=False,
                                      bonded=tuple(bonded), fixer_period=p["fixer_period"],
                                      wall_surface_energy=p["blade_adhesion"],
-                                     wall_names=("steel", "side_wall"), adhesive_walls=("steel",),
+                                     wall_names=("steel", "side_wall", "bin_wall"),
+                                     adhesive_walls=("steel",),
                                      adhesive_particles=soilbin.SOIL)
 
 
@@ -222,7 +225,7 @@ def _run_once(params, run_rec, dt_scale=1.0, rollbacks_allowed=0):
         for xy in clumps.stubble_positions((0.05, L - 0.05), (0.0, W), bool(p["stubble_areal"])):
             stub_sph.append(clumps.stubble_spheres(xy, H))
     approach = approach_length(shaft_specs, R)
-    soil = soilbin.build(pk, mat, H, p["pan_thickness"], p["plow_pan"], mat["steel"], L, W,
+    soil = soilbin.build(pk, mat, H, p["pan_thickness"], p["plow_pan"], mat["bin_wall"], L, W,
                          exclude=[s for st in stub_sph for s in st], side_material=mat["side_wall"],
                          approach=approach, entry_wall=bool(p["entry_wall"]))
     O.dt = dt_scale * p["dt_factor"] * utils.PWaveTimeStep()   # soil spheres only (before straw)
@@ -343,7 +346,7 @@ def _run_once(params, run_rec, dt_scale=1.0, rollbacks_allowed=0):
     split = None
     if p["torque_split_period"] > 0:
         split = probes.TorqueByKind(til, {v_: k_ for k_, v_ in mat.items()
-                                          if k_ not in ("steel", "side_wall")})
+                                          if k_ not in ("steel", "side_wall", "bin_wall")})
         builtins._paddydem_split = split
         O.engines = O.engines + [PyRunner(command="_paddydem_split()",
                                           iterPeriod=p["torque_split_period"], dead=True,
