@@ -365,6 +365,18 @@ def _ref_scatter(pairs, scale, factors):
     return {"sd": float(np.sqrt(((n[ok] - 1) * sd[ok] ** 2).sum() / df)), "df": df}
 
 
+#: both readings' sentence for replicates that do not scatter at all
+IDENTICAL_REPLICATES = ("The simulated replicates are identical (one packing seed?): no DEM "
+                        "scatter to test against, and the p-values count them as independent "
+                        "runs, which they are not.")
+
+
+def _lof_test(pure, lof, resid_sd):
+    """'(replicate sd .., residual sd ..; lack of fit F .., p ..)'."""
+    return (f"(replicate sd {pure['sd']:.3g}, residual sd {resid_sd:.3g}; lack of fit "
+            f"F {lof['F']:.2f}, p {lof['p']:.3g})")
+
+
 def _reading(out):
     t, log, alpha = out["table"], out["scale"] == "log", out["alpha"]
     level = f"{100 * (1 - alpha):g} %"
@@ -407,12 +419,9 @@ def _reading(out):
                                            else f", not significant at p < {alpha:g}."))
     lof, pure = out["lack_of_fit"], out["pure_error"]
     if pure is not None and pure["identical"]:
-        lines.append("The simulated replicates are identical (one packing seed?): no DEM "
-                     "scatter to set the residual against, and the p-values count them as "
-                     "independent runs, which they are not.")
+        lines.append(IDENTICAL_REPLICATES)
     elif lof is not None:
-        test = (f"(replicate sd {pure['sd']:.3g}, residual sd {out['resid_sd']:.3g}; lack of "
-                f"fit F {lof['F']:.2f}, p {lof['p']:.3g})")
+        test = _lof_test(pure, lof, out["resid_sd"])
         if lof["p"] < alpha:
             lines.append(f"The points lie off the {out['model']} model by more than the "
                          f"simulation's replicate scatter {test}: the mismatch has structure it "
@@ -591,12 +600,9 @@ def _gain_reading(g):
              + (f"; p {g['p_level']:.3g}): a level shift." if g["p_level"] < alpha
                 else f"), not significant at p < {alpha:g}."))
     if pure is not None and pure["identical"]:
-        L.append("The simulated replicates are identical (one packing seed?): no scatter to test "
-                 "the line against, and the p-values count them as independent runs, which they "
-                 "are not.")
+        L.append(IDENTICAL_REPLICATES)
     elif lof is not None:
-        test = (f"(replicate sd {pure['sd']:.3g}, residual sd {g['resid_sd']:.3g}; lack of fit "
-                f"F {lof['F']:.2f}, p {lof['p']:.3g})")
+        test = _lof_test(pure, lof, g["resid_sd"])
         if off_line:
             L.append(f"The points lie off the line by more than the replicate scatter {test}: a "
                      "gain and an offset are not the whole mismatch; the factors' own terms "
