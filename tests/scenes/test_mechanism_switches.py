@@ -62,8 +62,8 @@ def pull_off(blade_adhesion, particle, wall, radius, kind="facet"):
 def pull(install, particle_id, wall_id, radius, hold, kind="facet"):
     # a sphere resting on a fixed horizontal facet or wall (overlap 20 um), held still past the
     # pair fixer's passes (the per-pair adhesion is set by the fixer), then pulled up at 10 mm/s
-    # (~0.2 % of its radius a 1e-6 s step: quasi-static for the contact). Returns the largest
-    # tensile normal force [N] (>= 0).
+    # (10 nm a 1e-6 s step: quasi-static for the contact). Returns the largest tensile normal
+    # force [N] (>= 0).
     a = 0.05
     if kind == "facet":
         f = O.bodies.append(utils.facet([(-a, -a, 0), (a, -a, 0), (0, a, 0)], material=wall_id,
