@@ -173,7 +173,8 @@ def test_torque_rises_with_working_depth(tmp_path):
              "torque_split_period": 5},
             {"description": "smoke_d21", "profile": "smoke", "depth": 0.21, "seed": 1, "length": 1.0,
              "torque_split_period": 5}]
-    shallow, deep = [r["results"] for r in run_scene(tmp_path, rows)]
+    # 1200 s a run: on a slow VM a clean clone first settles the packing (400 s timed out once)
+    shallow, deep = [r["results"] for r in run_scene(tmp_path, rows, timeout=1200)]
     print("torque front: 0.12 m", shallow["torque_front_Nm"], "0.21 m", deep["torque_front_Nm"],
           "soil escaped:", shallow.get("soil_escaped"), deep.get("soil_escaped"))
     assert shallow["torque_front_Nm"] > 0 and deep["torque_front_Nm"] > 0
