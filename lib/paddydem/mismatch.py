@@ -266,7 +266,6 @@ def locate(pairs, factors, scale="log", model="linear", alpha=0.05):
     points). A factor that does not vary, or terms the runs cannot tell apart (collinear,
     aliased), are an error naming them."""
     import statsmodels.api as sm
-    from scipy import stats
     if scale not in SCALES:
         raise ValueError(f"scale {scale!r}: allowed {', '.join(SCALES)}")
     if not 0 < alpha < 1:
@@ -319,14 +318,7 @@ def locate(pairs, factors, scale="log", model="linear", alpha=0.05):
     df_resid = int(fit.df_resid)
     resid_ms = float(fit.ssr / df_resid) if df_resid else float("nan")
     # lack of fit: the residual split into pure error and the points' means about the model
-    pure = lof = None
-    if df_pe > 0:
-        identical = _round_off(ss_pe, df_pe, scale_y)
-        pure = {"sd": float(np.sqrt(ss_pe / df_pe)), "df": df_pe, "identical": bool(identical)}
-        df_lof = n_points - (k + 1)
-        if df_lof > 0 and not identical and not exact:
-            F = ((fit.ssr - ss_pe) / df_lof) / (ss_pe / df_pe)
-            lof = {"F": float(F), "df": df_lof, "p": float(stats.f.sf(F, df_lof, df_pe))}
+    pure, lof = _lack_of_fit(fit.ssr, ss_pe, df_pe, n_points - (k + 1), scale_y, exact)
     sig = table.loc[terms][table.loc[terms, "significant"]]
     order = (sig["coef"].abs() if exact else sig["t"].abs()).sort_values(ascending=False)
     out = {"table": table, "coding": coding, "n": n, "n_points": int(n_points),
@@ -514,14 +506,7 @@ def gain_offset(pairs, factors, alpha=0.05):
         p_gain = two_sided((gain - 1.0) / se_g)
         p_offset = two_sided(offset / se_o) if se_o > 0 else float("nan")
         p_level = two_sided(level / se_l) if se_l > 0 else float("nan")
-    pure = lof = None
-    if df_pe > 0:
-        identical = _round_off(ss_pe, df_pe, size)
-        pure = {"sd": float(np.sqrt(ss_pe / df_pe)), "df": df_pe, "identical": bool(identical)}
-        df_lof = n_points - 2
-        if df_lof > 0 and not identical and not exact:
-            F = ((fit.ssr - ss_pe) / df_lof) / (ss_pe / df_pe)
-            lof = {"F": float(F), "df": df_lof, "p": float(stats.f.sf(F, df_lof, df_pe))}
+    pure, lof = _lack_of_fit(fit.ssr, ss_pe, df_pe, n_points - 2, size, exact)
     out = {"gain": gain, "gain_se": se_g, "gain_ci": ci_g, "p_gain": p_gain,
            "offset": offset, "offset_se": se_o, "offset_ci": ci_o, "p_offset": p_offset,
            "level": level, "level_se": se_l, "level_ci": ci_l, "p_level": p_level,
@@ -534,6 +519,22 @@ def gain_offset(pairs, factors, alpha=0.05):
            "alpha": alpha}
     out["reading"] = _gain_reading(out)
     return out
+
+
+def _lack_of_fit(ss_resid, ss_pe, df_pe, df_lof, size, exact):
+    """(pure, lof) of both fits: the replicates' pure error {"sd", "df", "identical"} (None
+    without replicates) and Design-Expert's lack-of-fit test {"F", "df", "p"} of the points'
+    means about the model against it (None without spare points, with identical replicates or
+    an exact fit)."""
+    from scipy import stats
+    if df_pe <= 0:
+        return None, None
+    identical = _round_off(ss_pe, df_pe, size)
+    pure = {"sd": float(np.sqrt(ss_pe / df_pe)), "df": df_pe, "identical": bool(identical)}
+    if df_lof <= 0 or identical or exact:
+        return pure, None
+    F = ((ss_resid - ss_pe) / df_lof) / (ss_pe / df_pe)
+    return pure, {"F": float(F), "df": df_lof, "p": float(stats.f.sf(F, df_lof, df_pe))}
 
 
 def _check_finite(fit, size):

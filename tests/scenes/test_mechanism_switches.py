@@ -154,7 +154,7 @@ out["bonds"]["defaults"] = {k: parameters.defaults("tillage")[k] for k in
 # the data files' surface energies, which blade_adhesion 0 does not override)
 p, mset, mat, bonded = scene()
 out["plain_gammas"] = [t["gamma"] for t in materials.pair_table(
-    mset, mat, wall_names=("steel", "side_wall", "bin_wall"), adhesive_walls=("steel",),
+    mset, mat, wall_names=tillage.WALLS, adhesive_walls=("steel",),
     adhesive_particles=soilbin.SOIL, wall_surface_energy=p["blade_adhesion"]).values()]
 for name in ("repose", "shear"):
     for se in (0.0, 4.0):

@@ -29,6 +29,8 @@ def effective_params(params, param_source):
 # the scene's materials, in the order materials.create makes them (soil first: the contact laws'
 # global values are the first material's with itself)
 MATERIALS = ("soil_plough", "soil_pan", "straw", "stubble", "steel", "side_wall", "bin_wall")
+#: the walls and facets among them (a wall's pair radius is the particle's; no torque kind)
+WALLS = ("steel", "side_wall", "bin_wall")
 
 
 def material_set(p):
@@ -60,7 +62,7 @@ def contact_engines(p, mset, mat, bonded):
     return materials.contact_engines(mset, mat, rolling=bool(p["rolling"]), adhesion=False,
                                      bonded=tuple(bonded), fixer_period=p["fixer_period"],
                                      wall_surface_energy=p["blade_adhesion"],
-                                     wall_names=("steel", "side_wall", "bin_wall"),
+                                     wall_names=WALLS,
                                      adhesive_walls=("steel",),
                                      adhesive_particles=soilbin.SOIL)
 
@@ -346,7 +348,7 @@ def _run_once(params, run_rec, dt_scale=1.0, rollbacks_allowed=0):
     split = None
     if p["torque_split_period"] > 0:
         split = probes.TorqueByKind(til, {v_: k_ for k_, v_ in mat.items()
-                                          if k_ not in ("steel", "side_wall", "bin_wall")})
+                                          if k_ not in WALLS})
         builtins._paddydem_split = split
         O.engines = O.engines + [PyRunner(command="_paddydem_split()",
                                           iterPeriod=p["torque_split_period"], dead=True,
