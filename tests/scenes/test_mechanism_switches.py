@@ -14,7 +14,13 @@ fixer. One real YADE process, contacts between single bodies, < 30 s.
 * the plough pan (``plow_pan`` 1, ``pan_bond_factor``) and ``rate_dependence`` [-]: a bond between
   two soil spheres breaks in tension at bond_normal x r^2 (YADE's CohFrictPhys), x pan_bond_factor
   in the pan (the plough layer's strength with ``plow_pan`` 0), x (1 + k log10(v_tip / 1 m/s)) at
-  the blade tip speed w x 0.245 m with ``rate_dependence`` k.
+  the blade tip speed w x 0.245 m with ``rate_dependence`` k; slid without opening, it breaks at
+  bond_shear x r^2 (x pan_bond_factor in the pan); a bond across the layers holds like the
+  plough layer's.
+* ``newton_damping`` [-] (and the calibration scenes' ``local_damping``: the scenes share
+  ``materials.integrator``): Cundall damping of the contact forces, not of gravity: a soil sphere
+  falls at g at any damping and rebounds from the steel with the pair's restitution at 0, less
+  with damping.
 
 The calibration scenes' ``wall_surface_energy`` [J/m2] likewise (``scenes.repose`` and
 ``scenes.shear`` ``contact_engines``): soil on the steel (a facet: cylinder, box sides; a wall:
@@ -45,11 +51,11 @@ def scene(**mech):
     return p, mset, mat, bonded
 
 
-def engines(p, mset, mat, bonded):
+def engines(p, mset, mat, bonded, newton=None):
     loop, extra = tillage.contact_engines(p, mset, mat, bonded)
     O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb(),
                                                          Bo1_Wall_Aabb()]),
-                 loop, NewtonIntegrator(gravity=(0, 0, 0))] + extra
+                 loop, newton or NewtonIntegrator(gravity=(0, 0, 0))] + extra
     O.dt = 1e-6
 
 
@@ -119,37 +125,86 @@ def calibration_pull_off(name, wall_surface_energy, particle, kind):
     return pull(install, ids[particle], ids[sc.STEEL], p["r_mean"], 30, kind)
 
 
-def bond_break(soil, **mech):
-    # two soil spheres of one layer, touching (overlap 10 um) when the scene's law bonds them at
-    # its first step, pulled apart at 0.1 m/s (both held: the force is the bond's elastic one).
-    # Returns the largest tensile normal force [N] before the bond broke, and whether it broke.
+def bond_break(soil, other=None, mode="normal", **mech):
+    # two soil spheres (``soil`` and ``other``, default the same layer), touching (overlap 10 um)
+    # when the scene's law bonds them at its first step, both held. "normal": pulled apart at
+    # 0.1 m/s. "shear": the upper one slides round the lower at 0.1 m/s on a circle that keeps
+    # their distance (no normal force, no rotation of either), so only the bond's shear strength
+    # holds it. Returns the largest tensile normal force / shear force [N] while bonded, whether
+    # the bond broke, and the gap (normal: > 0 once apart).
     p, mset, mat, bonded = scene(**mech)
     a = O.bodies.append(utils.sphere((0, 0, 0), R_SOIL, material=mat[soil], fixed=True))
-    b = O.bodies.append(utils.sphere((0, 0, 2 * R_SOIL - 1e-5), R_SOIL, material=mat[soil],
-                                     fixed=True))
+    b = O.bodies.append(utils.sphere((0, 0, 2 * R_SOIL - 1e-5), R_SOIL,
+                                     material=mat[other or soil], fixed=True))
     engines(p, mset, mat, bonded)
     O.run(2, True)
-    O.bodies[b].state.vel = (0, 0, 0.1)
-    fmin, bonded_at_start = 0.0, bool(O.interactions[a, b].phys.cohesionBroken is False)
-    broke = False
-    for k in range(20000):
+    fmax, bonded_at_start = 0.0, bool(O.interactions[a, b].phys.cohesionBroken is False)
+    O.bodies[b].state.vel = (0, 0, 0.1) if mode == "normal" else (0.1, 0, 0)
+    broke, friction = False, 0.0
+    for k in range(100000):
+        if mode == "shear":
+            d = O.bodies[b].state.pos - O.bodies[a].state.pos
+            O.bodies[b].state.vel = Vector3(d[2], 0, -d[0]) * (0.1 / d.norm())
         O.step()
-        if not (O.interactions.has(a, b) and O.interactions[a, b].isReal):
+        if not (O.interactions.has(a, b) and O.interactions[a, b].isReal) or \
+                O.interactions[a, b].phys.cohesionBroken:
             broke = True
             break
         i = O.interactions[a, b]
-        fmin = min(fmin, i.phys.normalForce.dot(i.geom.normal) * (1 if i.geom.normal[2] > 0 else -1))
-    return {"force": -fmin, "bonded": bonded_at_start, "broke": broke,
-            "gap": (O.bodies[b].state.pos - O.bodies[a].state.pos).norm() - 2 * R_SOIL}
+        if mode == "normal":
+            fmax = max(fmax, -i.phys.normalForce.dot(i.geom.normal) *
+                       (1 if i.geom.normal[2] > 0 else -1))
+        elif i.phys.shearForce.norm() > fmax:
+            # the law's shear limit adds the friction of any normal compression: keep both
+            fmax = i.phys.shearForce.norm()
+            fn = i.phys.normalForce.dot(i.geom.normal) * (1 if i.geom.normal[2] > 0 else -1)
+            friction = fn * i.phys.tangensOfFrictionAngle
+    return {"force": fmax, "bonded": bonded_at_start, "broke": broke,
+            "gap": (O.bodies[b].state.pos - O.bodies[a].state.pos).norm() - 2 * R_SOIL,
+            "friction": friction}
 
 
-out = {"pull": {}, "slip": {}, "calibration": {}, "bonds": {}}
+def fall_and_bounce(newton_damping, soil="soil_plough"):
+    # a soil sphere under the scene's integrator (materials.integrator: gravity, Cundall damping
+    # of the contact forces only) falls 50 mm onto a steel facet (~1 m/s). Returns its speed at
+    # 90 ms (still in free fall: g t at any damping), and the rebound's vz / the impact's -vz.
+    p, mset, mat, bonded = scene(newton_damping=newton_damping)
+    a = 0.05
+    f = O.bodies.append(utils.facet([(-a, -a, 0), (a, -a, 0), (0, a, 0)], material=mat["steel"],
+                                    fixed=True))
+    s = O.bodies.append(utils.sphere((0, 0, R_SOIL + 0.05), R_SOIL, material=mat[soil]))
+    engines(p, mset, mat, bonded, newton=materials.integrator(p["newton_damping"]))
+    O.run(90000, True)
+    v90 = -O.bodies[s].state.vel[2]
+    v_in, touched = 0.0, False
+    for k in range(4000):
+        O.run(25, True)
+        real = O.interactions.has(f, s) and O.interactions[f, s].isReal
+        if not touched:
+            v_in = max(v_in, -O.bodies[s].state.vel[2])
+        if real:
+            touched = True
+        elif touched:
+            break
+    return {"t": 0.09, "v90": v90, "rebound": O.bodies[s].state.vel[2] / v_in}
+
+
+out = {"pull": {}, "slip": {}, "calibration": {}, "bonds": {}, "bounce": {}}
+for d in (0.0, 0.3):
+    out["bounce"][str(d)] = fall_and_bounce(d)
+p, mset, mat, bonded = scene()
+out["bounce"]["en"] = [t["en"] for k, t in materials.pair_table(
+    mset, mat, wall_names=tillage.WALLS).items() if set(k) == {mat["soil_plough"], mat["steel"]}]
+out["bonds"]["interface_plain"] = bond_break("soil_plough", "soil_pan")
+out["bonds"]["interface_shear"] = bond_break("soil_plough", "soil_pan", "shear",
+                                             bond_shear=50e3)
 for soil in ("soil_plough", "soil_pan"):
     out["bonds"][f"{soil}_plain"] = bond_break(soil)
     out["bonds"][f"{soil}_no_pan"] = bond_break(soil, plow_pan=0)
     out["bonds"][f"{soil}_rate0.5"] = bond_break(soil, rate_dependence=0.5)
+    out["bonds"][f"{soil}_shear"] = bond_break(soil, mode="shear", bond_shear=50e3)
 out["bonds"]["defaults"] = {k: parameters.defaults("tillage")[k] for k in
-                            ("bond_normal", "pan_bond_factor", "rotation_speed")}
+                            ("bond_normal", "bond_shear", "pan_bond_factor", "rotation_speed")}
 # the plain model has no adhesion anywhere: every pair's DMT gamma at the defaults (it rests on
 # the data files' surface energies, which blade_adhesion 0 does not override)
 p, mset, mat, bonded = scene()
@@ -239,3 +294,39 @@ def test_bonds_break_at_the_pan_and_rate_scaled_strength(measured):
         assert bonds[k]["force"] == pytest.approx(f, rel=1e-3), (k, bonds[k], f)
         assert bonds[k]["broke"] and bonds[k]["gap"] > 0, bonds[k]   # and the spheres parted
     assert d["pan_bond_factor"] > 1.0 and rate > 1.3
+
+
+def test_bond_shear_breaks_at_its_strength_and_the_layers_bond_at_the_weaker(measured):
+    # a bond slid without opening breaks at bond_shear r^2 (x pan_bond_factor in the pan) plus
+    # the friction of the little normal compression the law adds to its limit; a bond across the
+    # plough-pan interface holds like the plough layer's (YADE takes the weaker material's
+    # cohesion), in tension and in shear
+    bonds = measured["bonds"]
+    d = bonds["defaults"]
+    shear = 50e3 * 0.01 ** 2                                  # [N], bond_shear 50 kPa
+    expected = {"soil_plough_shear": shear, "soil_pan_shear": shear * d["pan_bond_factor"],
+                "interface_shear": shear}
+    for k, f in expected.items():
+        b = bonds[k]
+        assert b["bonded"] and b["broke"], (k, b)
+        assert 0 <= b["friction"] < 0.05 * f, (k, b)
+        assert b["force"] - b["friction"] == pytest.approx(f, rel=2e-3), (k, b, f)
+    # bond_shear at 50 kPa did not touch the normal strength (105 kPa): the tension tests above
+    assert d["bond_shear"] != 50e3
+    inter = bonds["interface_plain"]
+    assert inter["bonded"] and inter["broke"] and inter["gap"] > 0, inter
+    assert inter["force"] == pytest.approx(d["bond_normal"] * 0.01 ** 2, rel=1e-3), inter
+
+
+def test_newton_damping_damps_the_contacts_not_the_fall(measured):
+    # the scenes' integrator (materials.integrator: local_damping in the calibration scenes,
+    # newton_damping in the tillage scene): at 0 a soil sphere falls at g and rebounds from the
+    # steel with the pair's restitution (Table 4's soil-steel value, through Hertz-Mindlin's
+    # damping); Cundall damping 0.3 leaves the free fall at g and takes a quarter of the rebound
+    bounce = measured["bounce"]
+    (en,) = bounce["en"]
+    plain, damped = bounce["0.0"], bounce["0.3"]
+    for b in (plain, damped):
+        assert b["v90"] == pytest.approx(9.81 * b["t"], rel=1e-6), b
+    assert plain["rebound"] == pytest.approx(en, rel=0.03), (plain, en)
+    assert damped["rebound"] < 0.8 * plain["rebound"], (plain, damped)

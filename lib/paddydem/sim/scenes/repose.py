@@ -74,7 +74,7 @@ def contact_engines(p, mset, ids, bonded=None):
 def run(params, run):
     from yade import O, utils
     from yade.wrapper import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb, Bo1_Facet_Aabb,
-                              Bo1_Wall_Aabb, NewtonIntegrator, TranslationEngine, PyRunner)
+                              Bo1_Wall_Aabb, TranslationEngine, PyRunner)
     from paddydem.sim import materials, packing
     p = params
     t_wall = time.time()
@@ -120,8 +120,7 @@ def run(params, run):
     O.engines = [ForceResetter(),
                  InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb(), Bo1_Wall_Aabb()]),
                  loop, lift,
-                 NewtonIntegrator(damping=p["local_damping"], gravity=(0, 0, -9.81),
-                                  dampGravity=False)] + extra + [
+                 materials.integrator(p["local_damping"])] + extra + [
                  PyRunner(command="_paddydem_repose_cull()", iterPeriod=200)]
     # the linear bonded law with moment springs (alphaKr 2) is unstable above ~0.25 x P-wave;
     # dt_damping: a low restitution's stiff dashpot needs a smaller step (materials.damped_step_factor)

@@ -195,7 +195,7 @@ def _run_once(params, run_rec, dt_scale=1.0, rollbacks_allowed=0):
     ``rollbacks_allowed`` times (then it raises, with ``exc.rollbacks`` the number used)."""
     from yade import O, utils
     from yade.wrapper import (ForceResetter, InsertionSortCollider, Bo1_Sphere_Aabb,
-                              Bo1_Facet_Aabb, Bo1_Wall_Aabb, NewtonIntegrator, PyRunner, VTKRecorder)
+                              Bo1_Facet_Aabb, Bo1_Wall_Aabb, PyRunner, VTKRecorder)
     from paddydem.sim import materials, soilbin, clumps, blades, probes, checkpoint
     from paddydem.records import UnstableSimulation
     import builtins
@@ -321,7 +321,7 @@ def _run_once(params, run_rec, dt_scale=1.0, rollbacks_allowed=0):
                   PyRunner(command="_paddydem_tiller.update(O.time)", iterPeriod=1, label="axes"),
                   InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb(), Bo1_Wall_Aabb()], verletDist=0.002),
                   loop] + til.engines() +
-                 [NewtonIntegrator(damping=p["newton_damping"], dampGravity=False, gravity=(0, 0, -9.81)),
+                 [materials.integrator(p["newton_damping"]),
                   PyRunner(command="_paddydem_probes()", iterPeriod=p["probe_period"], dead=True,
                            label="probes")] + extra)
     # the PyRunners switched on for tillage, by label (re-read after a rollback's load)
