@@ -105,6 +105,7 @@ def report(summary, out, profile):
     inside = SEED_PC_BAND[0] <= pc["min"] and pc["max"] <= SEED_PC_BAND[1]
     L += ["", f"Scaled power {pc['min']:.2f} .. {pc['max']:.2f} kW: {'inside' if inside else 'OUTSIDE'} the seed's "
           f"{SEED_PC_BAND[0]}-{SEED_PC_BAND[1]} kW band (Table 10)." + band_outliers(out), ""]
+    L += counting_noise_lines(summary, out)
     L += seed_mismatch_lines(out)
     L += rate_exponents_table(out)
     L += indicator_table(out)
@@ -120,6 +121,56 @@ def band_outliers(out):
         return ""
     return " Outside: " + ", ".join(f"{d} {v:.2f}" for d, v in
                                      zip(bad["description"], bad[RESPONSES[0].column])) + " kW."
+
+
+def counting_noise_lines(summary, out):
+    """Markdown lines: how much of M's scatter the straw count explains. Each run's M is a share
+    of the straws lying in the measured zone before tillage (``r.straw_tracked_n`` + the ones
+    thrown out of the bin, ``r.straw_left_bin_n``), so it scatters binomially
+    (:func:`tillage_metrics.counting_noise`) even where nothing else does. Set beside the fit's
+    residual and the centre replicates' (pure error) sd, and turned into the straws a run that
+    would give the seed's M effects the design's power goal if the counting were the only
+    scatter that more straws shrink (a lower bound: the rest does not shrink). [] without the
+    columns or an M fit."""
+    resp = pd.read_csv(out / "responses.csv")
+    m = summary.get("responses", {}).get("M")
+    need = [RESPONSES[1].column, "r.straw_tracked_n", "r.straw_left_bin_n"]
+    if m is None or any(c not in resp.columns for c in need):
+        return []
+    n = resp["r.straw_tracked_n"].astype(float) + resp["r.straw_left_bin_n"].astype(float)
+    try:
+        c = tm.counting_noise(resp[RESPONSES[1].column].astype(float), n)
+    except ValueError:
+        return []
+    var = c["sd_pct"] ** 2
+    resid = m["full"]["stats"]["std_dev"]
+    pure = next((row["mean_sq"] for row in m["full"]["anova"]
+                 if row["source"] == "Pure Error" and row["mean_sq"] is not None), None)
+    L = ["## M's counting noise", "",
+         f"A run's M is a share of the straws on the measured zone's surface before tillage: "
+         f"{c['n_min']:.0f}-{c['n_max']:.0f} straws a run (mean {c['n_mean']:.1f}, "
+         f"{c['n_runs']} runs). A share p of n straws buried independently scatters by "
+         f"100 sqrt(p (1 - p) / n): pooled over the runs **{c['sd_pct']:.2f} %**. The full "
+         f"quadratic's residual sd is {resid:.2f} % (counting: {100 * var / resid ** 2:.0f} % of "
+         "its variance)" + ("" if pure is None else
+                            f", the centre replicates' (pure error) {pure ** 0.5:.2f} % "
+                            f"({100 * var / pure:.0f} %)") + "."]
+    powers = {k: v["power"] for k, v in m["main_effects"].items() if "power" in v}
+    if powers:
+        goal = next(iter(powers.values()))["goal"]
+        straws = []
+        for k, v in powers.items():
+            rep = v["replicates_for_goal"]
+            straws.append(f"{k} > {100 * c['n_mean']:,.0f}" if rep is None
+                          else f"{k} {rep * c['n_mean']:,.0f}")
+        rest = resid ** 2 - var
+        L[-1] += (f" If the counting were the only scatter more straws shrink, the seed's M effects "
+                  f"would reach {goal:.0%} power with at least these straws a run (the mean "
+                  f"count x the designs for {goal:.0%} in M's power table): " + ", ".join(straws)
+                  + "." + (f" More than that: the rest of the residual variance ({rest:.2f} %^2, "
+                           "if not an estimate's luck) does not shrink with the straws."
+                           if rest > 0 else ""))
+    return L + [""]
 
 
 #: the seed's tables of the two responses at the Box-Behnken points, and the scale on which

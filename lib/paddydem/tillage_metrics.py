@@ -170,6 +170,31 @@ def tracked_burial(com_before, surface_before, com_after, buried_after, zone_x, 
     return rate, n, int((start & ~inside).sum())
 
 
+def counting_noise(rates_pct, n_counted):
+    """The binomial scatter of burial rates measured by counting straws.
+
+    A rate p of n straws buried independently has the sd 100 sqrt(p (1 - p) / n) [%]: the part
+    of a run-to-run scatter that comes from the finite number of straws alone. ``rates_pct``
+    [%] and ``n_counted`` [-] per run (the straws on the surface of the measured zone before
+    tillage); runs with n <= 0 or a missing rate are left out.
+
+    Returns {"n_runs", "n_mean", "n_min", "n_max", "sd_pct"}: ``sd_pct`` [%] is the pooled sd,
+    100 sqrt(mean over runs of p (1 - p) / n), the one to set beside a fit's residual sd.
+
+    >>> c = counting_noise([90.0, 90.0], [100, 100])
+    >>> round(c["sd_pct"], 6), c["n_mean"]
+    (3.0, 100.0)
+    """
+    p = np.asarray(rates_pct, float) / 100.0
+    n = np.asarray(n_counted, float)
+    ok = np.isfinite(p) & np.isfinite(n) & (n > 0)
+    if not ok.any():
+        raise ValueError("counting_noise: no run with a rate and a positive straw count")
+    p, n = np.clip(p[ok], 0.0, 1.0), n[ok]
+    return {"n_runs": int(ok.sum()), "n_mean": float(n.mean()), "n_min": float(n.min()),
+            "n_max": float(n.max()), "sd_pct": float(100.0 * np.sqrt(np.mean(p * (1 - p) / n)))}
+
+
 # ---------------------------------------------------------------------------------------------
 # tillage depth
 # ---------------------------------------------------------------------------------------------

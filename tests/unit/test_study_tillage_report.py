@@ -177,3 +177,60 @@ def test_report_names_the_runs_outside_the_band_and_where_they_differ_from_the_s
     # and ours on the seed's, run by run (mismatch.gain_offset), after each factor model
     assert "Ours on the seed's, run by run (PC = offset + gain x the seed's)" in pc
     assert "| gain |" in pc and "| gain |" in m and "sim = " in pc
+
+
+def test_report_says_how_much_of_ms_scatter_the_straw_count_explains(tmp_path, load_script):
+    # the frozen areal study (data/tillage/areal_study_2026-12-25): the runs count 53-63 straws
+    # in the zone; the binomial sd, pooled by hand here, against the fit's residual sd 3.94 % and
+    # the centre replicates' 5.06 %
+    import numpy as np
+    import pandas as pd
+    mod = load_script("study_tillage")
+    areal = ROOT / "data" / "tillage" / "areal_study_2026-12-25"
+    summary = json.loads((areal / "summary.json").read_text())
+    resp = pd.read_csv(areal / "responses.csv")
+    n = resp["r.straw_tracked_n"] + resp["r.straw_left_bin_n"]
+    p = resp["r.straw_burial_rate_pct"] / 100.0
+    sd = 100.0 * np.sqrt(np.mean(p * (1 - p) / n))
+    lines = mod.counting_noise_lines(summary, areal)
+    text = "\n".join(lines)
+    assert lines[0] == "## M's counting noise"
+    assert f"{n.min():.0f}-{n.max():.0f} straws a run (mean {n.mean():.1f}, 17 runs)" in text
+    assert f"**{sd:.2f} %**" in text and 3.0 < sd < 3.5
+    assert f"(counting: {100 * sd ** 2 / 3.9435 ** 2:.0f} % of its variance)" in text
+    assert f"(pure error) 5.06 % ({100 * sd ** 2 / 25.645:.0f} %)" in text
+    reps = {k: v["power"]["replicates_for_goal"] for k, v in summary["responses"]["M"]["main_effects"].items()}
+    for k, rep in reps.items():
+        assert f"{k} {rep * n.mean():,.0f}" in text
+    assert "does not shrink with the straws" in text
+    # in the whole report, after the band line
+    shutil.copy(areal / "responses.csv", tmp_path / "responses.csv")
+    shutil.copy(areal / "design_coded.csv", tmp_path / "design_coded.csv")
+    mod.report(summary, tmp_path, "standard")
+    report = (tmp_path / "report.md").read_text()
+    assert report.index("kW band (Table 10)") < report.index("## M's counting noise")
+
+
+def test_counting_noise_is_the_whole_scatter_of_purely_binomial_runs(tmp_path, load_script):
+    # made-up runs whose M is nothing but the count: 400 runs of 60 straws buried at 0.9 each;
+    # the pooled binomial sd is the runs' own sd (to sampling), and the share reads ~100 %
+    import numpy as np
+    import pandas as pd
+    mod = load_script("study_tillage")
+    rng = np.random.default_rng(3)
+    n = np.full(400, 60)
+    m = 100.0 * rng.binomial(n, 0.9) / n
+    pd.DataFrame({"description": [f"r{i}" for i in range(400)], "r.straw_burial_rate_pct": m,
+                  "r.straw_tracked_n": n - 2, "r.straw_left_bin_n": 2}).to_csv(
+        tmp_path / "responses.csv", index=False)
+    sd = float(np.std(m, ddof=1))
+    summary = {"responses": {"M": {"full": {"stats": {"std_dev": sd}, "anova": []},
+                                   "main_effects": {}}}}
+    text = "\n".join(mod.counting_noise_lines(summary, tmp_path))
+    share = float(text.split("(counting: ")[1].split(" %")[0])
+    assert 90 <= share <= 110, text
+    assert "power table" not in text                 # no published effects: no straw count
+    # without the count columns (an older study) there is no section
+    pd.DataFrame({"description": ["r0"], "r.straw_burial_rate_pct": [90.0]}).to_csv(
+        tmp_path / "responses.csv", index=False)
+    assert mod.counting_noise_lines(summary, tmp_path) == []
