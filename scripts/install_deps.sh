@@ -8,11 +8,12 @@
 #   python3-statsmodels  OLS fits behind the response-surface ANOVA (rsm.py)
 #   python3-matplotlib   every figure (PNG, Agg backend, no display needed)
 #   python3-pytest       the test runner (Debian's, so it runs under /usr/bin/python3)
+#   python3-pytest-xdist one test worker per core (run_tests.sh -n auto)
 #   git                  provenance: each run record stores the commit it ran from
 #   procps               ps/pkill, used by tests and benchmarks to watch job processes
 set -euo pipefail
 PACKAGES=(yade python3-numpy python3-scipy python3-pandas python3-statsmodels python3-matplotlib
-          python3-pytest git procps)
+          python3-pytest python3-pytest-xdist git procps)
 missing=()
 for p in "${PACKAGES[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

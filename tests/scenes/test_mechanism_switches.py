@@ -31,6 +31,9 @@ import pytest
 
 from test_tillage import _yade_script
 
+# one worker makes the module's YADE runs once (run_tests.sh: pytest-xdist --dist loadgroup)
+pytestmark = pytest.mark.xdist_group("switch_measurements")
+
 PULL_AND_SLIP = """
 from yade import *
 from yade.wrapper import *

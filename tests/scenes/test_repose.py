@@ -10,6 +10,9 @@ import pytest
 
 from conftest import run_table
 
+# one worker makes the module's YADE runs once (run_tests.sh: pytest-xdist --dist loadgroup)
+pytestmark = pytest.mark.xdist_group("repose_heaps")
+
 BASE = {"seed": 3, "lift_speed": 0.15, "settle_max_s": 2.0}
 
 

@@ -28,6 +28,9 @@ import pytest
 from conftest import run_table
 from paddydem import calibration
 
+# one worker makes the module's YADE runs once (run_tests.sh: pytest-xdist --dist loadgroup)
+pytestmark = pytest.mark.xdist_group("shear_runs")
+
 # young_scale 4: near the modulus the calibration pins (3.93). At seed 001's 1 MPa a 25 mm sample
 # consolidates under 150 kPa to 14 mm, its top 1.3 mm above the split plane (DegenerateSample)
 BASE = {"seed": 1, "box_width": 0.05, "half_height": 0.015, "shear_speed": 0.08,
