@@ -131,12 +131,12 @@ def counting_noise_lines(summary, out):
     residual and the centre replicates' (pure error) sd, and turned into the straws a run that
     would give the seed's M effects the design's power goal if the counting were the only
     scatter that more straws shrink (a lower bound: the rest does not shrink). [] without the
-    columns or an M fit."""
+    columns, an M fit, or with M fitted transformed."""
     resp = pd.read_csv(out / "responses.csv")
     m = summary.get("responses", {}).get("M")
     need = [RESPONSES[1].column, "r.straw_tracked_n", "r.straw_left_bin_n"]
-    if m is None or any(c not in resp.columns for c in need):
-        return []
+    if m is None or m.get("transform") or any(c not in resp.columns for c in need):
+        return []             # (a transformed M's residual sd is not in %)
     n = resp["r.straw_tracked_n"].astype(float) + resp["r.straw_left_bin_n"].astype(float)
     try:
         c = tm.counting_noise(resp[RESPONSES[1].column].astype(float), n)
