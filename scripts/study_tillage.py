@@ -124,52 +124,70 @@ def band_outliers(out):
 
 
 def counting_noise_lines(summary, out):
-    """Markdown lines: how much of M's scatter the straw count explains. Each run's M is a share
-    of the straws lying in the measured zone before tillage (``r.straw_tracked_n`` + the ones
-    thrown out of the bin, ``r.straw_left_bin_n``), so it scatters binomially
-    (:func:`tillage_metrics.counting_noise`) even where nothing else does. Set beside the fit's
-    residual and the centre replicates' (pure error) sd, and turned into the straws a run that
-    would give the seed's M effects the design's power goal if the counting were the only
-    scatter that more straws shrink (a lower bound: the rest does not shrink). [] without the
-    columns, an M fit, or with M fitted transformed."""
+    """Markdown lines: M's scatter against what the straw count alone gives. All straws weigh the
+    same, so a run's M counts straws: M = 1 - k / N, N the straws on the measured zone's surface
+    before tillage (``r.straw_tracked_n`` + ``r.straw_left_bin_n``), k those (from anywhere) on
+    it after. Were every straw's fate an independent draw, M would
+    scatter between straw layouts binomially (:func:`tillage_metrics.counting_noise`, a floor:
+    straws moved together scatter more). Set beside the centre replicates' scatter (pure error,
+    each replicate on its own packing and straw layout), with the 95 % interval of the ratio from
+    its degrees of freedom, and beside the lack of fit of the runs that share a packing (they
+    share their straws' fates too). [] without the columns, an M fit, or with M fitted
+    transformed (its residual is not in %)."""
+    from scipy import stats
     resp = pd.read_csv(out / "responses.csv")
     m = summary.get("responses", {}).get("M")
     need = [RESPONSES[1].column, "r.straw_tracked_n", "r.straw_left_bin_n"]
     if m is None or m.get("transform") or any(c not in resp.columns for c in need):
-        return []             # (a transformed M's residual sd is not in %)
+        return []
     n = resp["r.straw_tracked_n"].astype(float) + resp["r.straw_left_bin_n"].astype(float)
     try:
         c = tm.counting_noise(resp[RESPONSES[1].column].astype(float), n)
     except ValueError:
         return []
     var = c["sd_pct"] ** 2
-    resid = m["full"]["stats"]["std_dev"]
-    pure = next((row["mean_sq"] for row in m["full"]["anova"]
-                 if row["source"] == "Pure Error" and row["mean_sq"] is not None), None)
+    anova = {row["source"]: row for row in m["full"]["anova"]}
     L = ["## M's counting noise", "",
-         f"A run's M is a share of the straws on the measured zone's surface before tillage: "
-         f"{c['n_min']:.0f}-{c['n_max']:.0f} straws a run (mean {c['n_mean']:.1f}, "
-         f"{c['n_runs']} runs). A share p of n straws buried independently scatters by "
-         f"100 sqrt(p (1 - p) / n): pooled over the runs **{c['sd_pct']:.2f} %**. The full "
-         f"quadratic's residual sd is {resid:.2f} % (counting: {100 * var / resid ** 2:.0f} % of "
-         "its variance)" + ("" if pure is None else
-                            f", the centre replicates' (pure error) {pure ** 0.5:.2f} % "
-                            f"({100 * var / pure:.0f} %)") + "."]
-    powers = {k: v["power"] for k, v in m["main_effects"].items() if "power" in v}
-    if powers:
-        goal = next(iter(powers.values()))["goal"]
-        straws = []
-        for k, v in powers.items():
-            rep = v["replicates_for_goal"]
-            straws.append(f"{k} > {100 * c['n_mean']:,.0f}" if rep is None
-                          else f"{k} {rep * c['n_mean']:,.0f}")
-        rest = resid ** 2 - var
-        L[-1] += (f" If the counting were the only scatter more straws shrink, the seed's M effects "
-                  f"would reach {goal:.0%} power with at least these straws a run (the mean "
-                  f"count x the designs for {goal:.0%} in M's power table): " + ", ".join(straws)
-                  + "." + (f" More than that: the rest of the residual variance ({rest:.2f} %^2, "
-                           "if not an estimate's luck) does not shrink with the straws."
-                           if rest > 0 else ""))
+         f"All straws weigh the same, so a run's M counts straws: M = 1 - k / N, with N the "
+         f"straws on the measured zone's surface before tillage and k those (from anywhere) on "
+         f"it after; a straw thrown off the zone counts as buried. N is "
+         f"{c['n_min']:.0f}-{c['n_max']:.0f} a run (mean "
+         f"{c['n_mean']:.1f}, {c['n_runs']} runs). Were every straw's fate an independent draw, M "
+         f"would scatter between straw layouts by 100 sqrt(p (1 - p) / N): pooled over the runs "
+         f"**{c['sd_pct']:.2f} %**, a floor (straws moved together scatter more)."]
+    coded_csv = out / designs.DESIGN_CODED_CSV
+    seeds = resp.set_index("description")["p.seed"] if "p.seed" in resp.columns else None
+    centre = set()
+    if coded_csv.is_file():
+        coded = pd.read_csv(coded_csv)
+        sym = [k for k in designs.symbols_of(FACTORS) if k in coded.columns]
+        centre = set(coded.loc[(coded[sym].abs() < 1e-9).all(axis=1), "description"])
+    pe = anova.get("Pure Error")
+    if pe and pe.get("mean_sq") and pe["df"] > 0:
+        lo, hi = (var * stats.chi2.ppf(q, pe["df"]) / (pe["df"] * pe["mean_sq"])
+                  for q in (0.025, 0.975))
+        on = ""
+        if seeds is not None and centre:
+            k = seeds.reindex(sorted(centre)).dropna().nunique()
+            on = f" on {k} packing{'s' if k != 1 else ''}"
+        L[-1] += (f" The centre replicates{on} scatter by {pe['mean_sq'] ** 0.5:.2f} % (pure error, "
+                  f"{pe['df']:.0f} df): the count alone makes {100 * var / pe['mean_sq']:.0f} % of "
+                  f"that variance (95 % interval {100 * lo:.0f}-{100 * hi:.0f} % from its df).")
+    lof = anova.get("Lack of Fit")
+    if seeds is not None and centre and lof and lof.get("mean_sq") is not None and lof["df"] > 0:
+        edge = seeds.drop(index=[d for d in centre if d in seeds.index])
+        shared = edge.value_counts()
+        if len(edge) and shared.max() > 1:
+            packs = (f"all ran on packing {shared.index[0]}, one straw layout" if len(shared) == 1
+                     else "ran on " + ", ".join(f"packing {k} ({int(v)})" for k, v in shared.items()))
+            L[-1] += (f" The other {len(edge)} runs {packs}: their departures from the full "
+                      f"quadratic (lack of fit, {lof['df']:.0f} df) scatter by "
+                      f"{lof['mean_sq'] ** 0.5:.2f} %, against the count's {c['sd_pct']:.2f} %, as "
+                      "runs sharing their straws' fates would. So the factor effects are measured "
+                      f"on {'that layout' if len(shared) == 1 else 'those layouts'}, while the "
+                      "residual the ANOVA tests them against is "
+                      + (f"{100 * pe['sum_sq'] / (pe['sum_sq'] + lof['sum_sq']):.0f} % the "
+                         "replicates' between-layout scatter." if pe else "their lack of fit."))
     return L + [""]
 
 

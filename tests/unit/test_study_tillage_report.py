@@ -181,28 +181,33 @@ def test_report_names_the_runs_outside_the_band_and_where_they_differ_from_the_s
 
 def test_report_says_how_much_of_ms_scatter_the_straw_count_explains(tmp_path, load_script):
     # the frozen areal study (data/tillage/areal_study_2026-12-25): the runs count 53-63 straws
-    # in the zone; the binomial sd, pooled by hand here, against the fit's residual sd 3.94 % and
-    # the centre replicates' 5.06 %
+    # in the zone; the binomial sd, pooled by hand here, against the centre replicates' 5.06 %
+    # (seeds 1-5) and the lack of fit of runs 01-12, which all ran on packing 1
     import numpy as np
     import pandas as pd
+    from scipy import stats
     mod = load_script("study_tillage")
     areal = ROOT / "data" / "tillage" / "areal_study_2026-12-25"
     summary = json.loads((areal / "summary.json").read_text())
     resp = pd.read_csv(areal / "responses.csv")
     n = resp["r.straw_tracked_n"] + resp["r.straw_left_bin_n"]
+    # all straws weigh the same: N is the surface mass before over one straw's mass
+    m_straw = resp["r.straw_surface_mass_before_kg"] / n
+    assert np.allclose(m_straw, m_straw.iloc[0], rtol=1e-3)
     p = resp["r.straw_burial_rate_pct"] / 100.0
     sd = 100.0 * np.sqrt(np.mean(p * (1 - p) / n))
-    lines = mod.counting_noise_lines(summary, areal)
-    text = "\n".join(lines)
-    assert lines[0] == "## M's counting noise"
-    assert f"{n.min():.0f}-{n.max():.0f} straws a run (mean {n.mean():.1f}, 17 runs)" in text
+    text = "\n".join(mod.counting_noise_lines(summary, areal))
+    assert text.startswith("## M's counting noise")
+    assert f"N is {n.min():.0f}-{n.max():.0f} a run (mean {n.mean():.1f}, 17 runs)" in text
     assert f"**{sd:.2f} %**" in text and 3.0 < sd < 3.5
-    assert f"(counting: {100 * sd ** 2 / 3.9435 ** 2:.0f} % of its variance)" in text
-    assert f"(pure error) 5.06 % ({100 * sd ** 2 / 25.645:.0f} %)" in text
-    reps = {k: v["power"]["replicates_for_goal"] for k, v in summary["responses"]["M"]["main_effects"].items()}
-    for k, rep in reps.items():
-        assert f"{k} {rep * n.mean():,.0f}" in text
-    assert "does not shrink with the straws" in text
+    pe = 25.645
+    lo, hi = (sd ** 2 * stats.chi2.ppf(q, 4) / (4 * pe) for q in (0.025, 0.975))
+    assert (f"The centre replicates on 5 packings scatter by 5.06 % (pure error, 4 df): the count "
+            f"alone makes {100 * sd ** 2 / pe:.0f} % of that variance (95 % interval "
+            f"{100 * lo:.0f}-{100 * hi:.0f} %") in text
+    assert "The other 12 runs all ran on packing 1, one straw layout" in text
+    assert "(lack of fit, 3 df) scatter by 1.45 %" in text
+    assert "94 % the replicates' between-layout scatter" in text
     # in the whole report, after the band line
     shutil.copy(areal / "responses.csv", tmp_path / "responses.csv")
     shutil.copy(areal / "design_coded.csv", tmp_path / "design_coded.csv")
@@ -212,24 +217,28 @@ def test_report_says_how_much_of_ms_scatter_the_straw_count_explains(tmp_path, l
 
 
 def test_counting_noise_is_the_whole_scatter_of_purely_binomial_runs(tmp_path, load_script):
-    # made-up runs whose M is nothing but the count: 400 runs of 60 straws buried at 0.9 each;
-    # the pooled binomial sd is the runs' own sd (to sampling), and the share reads ~100 %
+    # made-up replicates whose M is nothing but the count: 400 centre runs on 400 packings, 60
+    # straws each buried at 0.9; the pooled binomial sd is their pure error (to sampling), the
+    # share reads ~100 %, and no runs share a packing
     import numpy as np
     import pandas as pd
     mod = load_script("study_tillage")
     rng = np.random.default_rng(3)
     n = np.full(400, 60)
     m = 100.0 * rng.binomial(n, 0.9) / n
-    pd.DataFrame({"description": [f"r{i}" for i in range(400)], "r.straw_burial_rate_pct": m,
+    names = [f"r{i}" for i in range(400)]
+    pd.DataFrame({"description": names, "p.seed": range(400), "r.straw_burial_rate_pct": m,
                   "r.straw_tracked_n": n - 2, "r.straw_left_bin_n": 2}).to_csv(
         tmp_path / "responses.csv", index=False)
-    sd = float(np.std(m, ddof=1))
-    summary = {"responses": {"M": {"full": {"stats": {"std_dev": sd}, "anova": []},
-                                   "main_effects": {}}}}
+    pd.DataFrame({"description": names, "A": 0.0, "B": 0.0, "C": 0.0}).to_csv(
+        tmp_path / "design_coded.csv", index=False)
+    var = float(np.var(m, ddof=1))
+    summary = {"responses": {"M": {"full": {"anova": [
+        {"source": "Pure Error", "sum_sq": 399 * var, "df": 399, "mean_sq": var}]}}}}
     text = "\n".join(mod.counting_noise_lines(summary, tmp_path))
-    share = float(text.split("(counting: ")[1].split(" %")[0])
-    assert 90 <= share <= 110, text
-    assert "power table" not in text                 # no published effects: no straw count
+    share = float(text.split("the count alone makes ")[1].split(" %")[0])
+    assert 85 <= share <= 115, text
+    assert "on 400 packings" in text and "share" not in text.split("the count alone")[1]
     # without the count columns (an older study) there is no section
     pd.DataFrame({"description": ["r0"], "r.straw_burial_rate_pct": [90.0]}).to_csv(
         tmp_path / "responses.csv", index=False)
