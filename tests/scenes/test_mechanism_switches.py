@@ -1,7 +1,7 @@
 """The tillage scene's contact mechanisms act as their parameters say, on the scene's own
 materials and contact laws (``scenes.tillage.material_set`` and ``contact_engines``, which the
 scene builds its bin with): bonded two-layer soil, Hertz-Mindlin for the other pairs, the pair
-fixer. One real YADE process, contacts between single bodies, < 30 s.
+fixer. One real YADE process, contacts between single bodies, about a minute.
 
 * ``blade_adhesion`` [J/m2]: a soil sphere (either layer) resting on a steel facet is held by
   the DMT pull-off force 4 pi gamma R with gamma = 3/8 of the surface energy, i.e. the JKR
@@ -15,8 +15,9 @@ fixer. One real YADE process, contacts between single bodies, < 30 s.
   two soil spheres breaks in tension at bond_normal x r^2 (YADE's CohFrictPhys), x pan_bond_factor
   in the pan (the plough layer's strength with ``plow_pan`` 0), x (1 + k log10(v_tip / 1 m/s)) at
   the blade tip speed w x 0.245 m with ``rate_dependence`` k; slid without opening, it breaks at
-  bond_shear x r^2 (x pan_bond_factor in the pan); a bond across the layers holds like the
-  plough layer's.
+  bond_shear x r^2 (x pan_bond_factor in the pan) + the friction of its normal compression; a
+  bond across the layers holds like the plough layer's; bond_shear leaves the tensile strength
+  alone.
 * ``newton_damping`` [-] (and the calibration scenes' ``local_damping``: the scenes share
   ``materials.integrator``): Cundall damping of the contact forces, not of gravity: a soil sphere
   falls at g at any damping and rebounds from the steel with the pair's restitution at 0, less
@@ -132,8 +133,8 @@ def bond_break(soil, other=None, mode="normal", **mech):
     # two soil spheres (``soil`` and ``other``, default the same layer), touching (overlap 10 um)
     # when the scene's law bonds them at its first step, both held. "normal": pulled apart at
     # 0.1 m/s. "shear": the upper one slides round the lower at 0.1 m/s on a circle that keeps
-    # their distance (no normal force, no rotation of either), so only the bond's shear strength
-    # holds it. Returns the largest tensile normal force / shear force [N] while bonded, whether
+    # their distance (no rotation of either; the 10 um overlap's compression, ~0.1-0.3 N, adds
+    # its friction to the bond's shear strength, and is returned as "friction"). Returns the largest tensile normal force / shear force [N] while bonded, whether
     # the bond broke, and the gap (normal: > 0 once apart).
     p, mset, mat, bonded = scene(**mech)
     a = O.bodies.append(utils.sphere((0, 0, 0), R_SOIL, material=mat[soil], fixed=True))
@@ -206,6 +207,7 @@ for soil in ("soil_plough", "soil_pan"):
     out["bonds"][f"{soil}_no_pan"] = bond_break(soil, plow_pan=0)
     out["bonds"][f"{soil}_rate0.5"] = bond_break(soil, rate_dependence=0.5)
     out["bonds"][f"{soil}_shear"] = bond_break(soil, mode="shear", bond_shear=50e3)
+out["bonds"]["soil_plough_bond_shear50_tension"] = bond_break("soil_plough", bond_shear=50e3)
 out["bonds"]["defaults"] = {k: parameters.defaults("tillage")[k] for k in
                             ("bond_normal", "bond_shear", "pan_bond_factor", "rotation_speed")}
 # the plain model has no adhesion anywhere: every pair's DMT gamma at the defaults (it rests on
@@ -314,8 +316,11 @@ def test_bond_shear_breaks_at_its_strength_and_the_layers_bond_at_the_weaker(mea
         assert b["bonded"] and b["broke"], (k, b)
         assert 0 <= b["friction"] < 0.05 * f, (k, b)
         assert b["force"] - b["friction"] == pytest.approx(f, rel=2e-3), (k, b, f)
-    # bond_shear at 50 kPa did not touch the normal strength (105 kPa): the tension tests above
+    # bond_shear at 50 kPa leaves the tensile strength at bond_normal r^2
     assert d["bond_shear"] != 50e3
+    tension = bonds["soil_plough_bond_shear50_tension"]
+    assert tension["broke"] and tension["force"] == pytest.approx(
+        d["bond_normal"] * 0.01 ** 2, rel=1e-3), tension
     inter = bonds["interface_plain"]
     assert inter["bonded"] and inter["broke"] and inter["gap"] > 0, inter
     assert inter["force"] == pytest.approx(d["bond_normal"] * 0.01 ** 2, rel=1e-3), inter
@@ -325,11 +330,14 @@ def test_newton_damping_damps_the_contacts_not_the_fall(measured):
     # the scenes' integrator (materials.integrator: local_damping in the calibration scenes,
     # newton_damping in the tillage scene): at 0 a soil sphere falls at g and rebounds from the
     # steel with the pair's restitution (Table 4's soil-steel value, through Hertz-Mindlin's
-    # damping); Cundall damping 0.3 leaves the free fall at g and takes a quarter of the rebound
+    # damping); Cundall damping 0.3 leaves the free fall at g and slows the rebound as its law says
     bounce = measured["bounce"]
     (en,) = bounce["en"]
     plain, damped = bounce["0.0"], bounce["0.3"]
     for b in (plain, damped):
         assert b["v90"] == pytest.approx(9.81 * b["t"], rel=1e-6), b
     assert plain["rebound"] == pytest.approx(en, rel=0.03), (plain, en)
-    assert damped["rebound"] < 0.8 * plain["rebound"], (plain, damped)
+    # Cundall's damping d of a linear contact keeps sqrt((1 - d) / (1 + d)) of the rebound speed
+    # (0.734 at 0.3; measured on this Hertz contact: 0.431 / 0.593 = 0.727)
+    assert damped["rebound"] / plain["rebound"] == pytest.approx((0.7 / 1.3) ** 0.5, rel=0.03), \
+        (plain, damped)

@@ -37,23 +37,41 @@ def _yade_script(tmp_path, body, timeout=300):
 
 
 def run_scene(tmp_path, rows, timeout=400):
-    """Run lines of a tillage table (list of dicts) with sim_tillage.py; return their records."""
+    """Run lines of a tillage table (list of dicts) with sim_tillage.py, all at once (one process
+    a row, one thread each; rows on one packing seed wait for its cache lock while the first
+    settles it); return their records in the rows' order. ``timeout`` [s] for each run."""
+    import time
     cols = sorted({k for r in rows for k in r} - {"description"})
     table = tmp_path / "t.table"
     lines = ["description " + " ".join(cols)]
     for r in rows:
         lines.append(r["description"] + " " + " ".join(repr(r[c]) for c in cols))
     table.write_text("\n".join(lines) + "\n")
-    recs = []
+    procs = []
     for k, r in enumerate(rows):
         env = dict(os.environ, YADE_BATCH=f"{table}:{k + 2}", PADDYDEM_RUN_ROOT=str(tmp_path / "runs"),
                    OMP_NUM_THREADS="1")
-        proc = subprocess.run(["nice", str(YADE), "--threads=1", "-x", str(ROOT / "scripts" / "sim_tillage.py")],
-                              cwd=tmp_path, env=env, capture_output=True, text=True, timeout=timeout)
+        log = open(tmp_path / f"{r['description']}.log", "w")
+        procs.append((r, log, subprocess.Popen(
+            ["nice", str(YADE), "--threads=1", "-x", str(ROOT / "scripts" / "sim_tillage.py")],
+            cwd=tmp_path, env=env, stdout=log, stderr=subprocess.STDOUT, text=True)))
+    deadline = time.time() + timeout
+    try:
+        for _, _, proc in procs:
+            proc.wait(timeout=max(1.0, deadline - time.time()))
+    finally:
+        for _, log, proc in procs:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+            log.close()
+    recs = []
+    for r, _, _ in procs:
+        out = (tmp_path / f"{r['description']}.log").read_text()[-3000:]
         rec_path = tmp_path / "runs" / r["description"] / "record.json"
-        assert rec_path.exists(), proc.stdout[-3000:] + proc.stderr[-3000:]
+        assert rec_path.exists(), out
         rec = json.loads(rec_path.read_text())
-        assert rec["status"] == "ok", rec["reason"] + "\n" + proc.stdout[-2000:]
+        assert rec["status"] == "ok", rec["reason"] + "\n" + out
         recs.append(rec)
     return recs
 
@@ -173,8 +191,10 @@ def test_torque_rises_with_working_depth(tmp_path):
              "torque_split_period": 5},
             {"description": "smoke_d21", "profile": "smoke", "depth": 0.21, "seed": 1, "length": 1.0,
              "torque_split_period": 5}]
-    # 1200 s a run: on a slow VM a clean clone first settles the packing (400 s timed out once)
-    shallow, deep = [r["results"] for r in run_scene(tmp_path, rows, timeout=1200)]
+    # 2400 s for the two runs side by side: on a slow VM a clean clone first settles the packing,
+    # and the other test worker's runs share the two cores (one after the other, alone, they took
+    # 9 and 7 min on 2026-12-25; 400 s a run timed out once)
+    shallow, deep = [r["results"] for r in run_scene(tmp_path, rows, timeout=2400)]
     print("torque front: 0.12 m", shallow["torque_front_Nm"], "0.21 m", deep["torque_front_Nm"],
           "soil escaped:", shallow.get("soil_escaped"), deep.get("soil_escaped"))
     assert shallow["torque_front_Nm"] > 0 and deep["torque_front_Nm"] > 0

@@ -41,9 +41,11 @@ pull-off force equals the JKR pull-off force 3/2 pi Gamma R* of the EDEM surface
 ``gamma = 3/8 Gamma`` (:func:`jkr_to_dmt_gamma`).
 
 Bonded soil (``bonded={"soil_plough": (normal_strength, shear_strength)}`` [Pa]): that material
-becomes a ``CohFrictMat``; its self-contacts (only) go to ``Ip2_CohFrictMat_CohFrictMat_CohFrictPhys``
+becomes a ``CohFrictMat``; every contact between two bonded materials (its self-contacts, and
+e.g. plough layer - plow pan) goes to ``Ip2_CohFrictMat_CohFrictMat_CohFrictPhys``
 + ``Law2_ScGeom6D_CohFrictPhys_CohesionMoment`` (linear springs, bond strength normal_strength *
-min(R1,R2)^2 [N], rolling moment limit etaRoll = mu_r). That law has no viscous damping: the soil-soil
+min(R1,R2)^2 [N], the weaker of the two materials' across two of them, rolling moment limit
+etaRoll = mu_r). That law has no viscous damping: the soil-soil
 restitution has no effect on bonded contacts (use NewtonIntegrator damping). Pairs with other
 materials stay Hertz-Mindlin (CohFrictMat derives from FrictMat). Walls must not be CohFrictMat
 (yade-notes: a cohesive facet glues itself to the soil); :func:`create` never makes steel cohesive.
@@ -678,7 +680,7 @@ def install(O, mset, names, engines_before, engines_after, bonded=None, **kw):
     """Create materials and set ``O.engines = before + [loop] + after + fixer``; return ids.
 
     ``engines_before`` typically ``[ForceResetter(), InsertionSortCollider([...])]`` and
-    ``engines_after`` ``[NewtonIntegrator(...)]``; ``kw`` go to :func:`contact_engines`.
+    ``engines_after`` ``[integrator(damping)]``; ``kw`` go to :func:`contact_engines`.
     """
     ids = create(O, mset, names, bonded=bonded, young_scale=kw.get("young_scale", 1.0))
     loop, extra = contact_engines(mset, ids, bonded=tuple(bonded or ()), **kw)
