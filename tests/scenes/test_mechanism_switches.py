@@ -134,8 +134,9 @@ def bond_break(soil, other=None, mode="normal", **mech):
     # when the scene's law bonds them at its first step, both held. "normal": pulled apart at
     # 0.1 m/s. "shear": the upper one slides round the lower at 0.1 m/s on a circle that keeps
     # their distance (no rotation of either; the 10 um overlap's compression, ~0.1-0.3 N, adds
-    # its friction to the bond's shear strength, and is returned as "friction"). Returns the largest tensile normal force / shear force [N] while bonded, whether
-    # the bond broke, and the gap (normal: > 0 once apart).
+    # its friction to the bond's shear strength, and is returned as "friction"). Returns the
+    # largest tensile normal force / shear force [N] while bonded, whether the bond broke, and
+    # the gap (normal: > 0 once apart).
     p, mset, mat, bonded = scene(**mech)
     a = O.bodies.append(utils.sphere((0, 0, 0), R_SOIL, material=mat[soil], fixed=True))
     b = O.bodies.append(utils.sphere((0, 0, 2 * R_SOIL - 1e-5), R_SOIL,
