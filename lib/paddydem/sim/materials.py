@@ -58,7 +58,8 @@ from pathlib import Path
 from paddydem import paths
 
 __all__ = ["MaterialDataError", "MaterialSet", "load", "jkr_to_dmt_gamma", "create",
-           "contact_engines", "pair_table", "integrator", "install", "PairFixer", "MATERIAL_PROPS", "PAIR_PROPS"]
+           "contact_engines", "pair_table", "integrator", "install", "PairFixer",
+           "MATERIAL_PROPS", "PAIR_PROPS"]
 
 
 class MaterialDataError(ValueError):
