@@ -106,6 +106,7 @@ def report(summary, out, profile):
     L += ["", f"Scaled power {pc['min']:.2f} .. {pc['max']:.2f} kW: {'inside' if inside else 'OUTSIDE'} the seed's "
           f"{SEED_PC_BAND[0]}-{SEED_PC_BAND[1]} kW band (Table 10)." + band_outliers(out), ""]
     L += counting_noise_lines(summary, out)
+    L += packing_block_lines(out)
     L += seed_mismatch_lines(out)
     L += rate_exponents_table(out)
     L += indicator_table(out)
@@ -188,6 +189,59 @@ def counting_noise_lines(summary, out):
                       "residual the ANOVA tests them against is "
                       + (f"{100 * pe['sum_sq'] / (pe['sum_sq'] + lof['sum_sq']):.0f} % the "
                          "replicates' between-layout scatter." if pe else "their lack of fit."))
+    return L + [""]
+
+
+def packing_block_lines(out):
+    """Markdown lines: the main effects again with each run's packing (``p.seed``) as a block.
+
+    The standard study runs the design points on one packing and the centre replicates on
+    several, so its pure error holds the packings' own levels, which do not enter the contrasts
+    between runs on one packing. With the packing as a block (``rsm.fit(block=...)``, effect-coded
+    like Design-Expert's blocks) those levels leave the residual, which is then the scatter of
+    runs that share a packing: the within-layout reading of the effects. Neither reading says how
+    the effects vary between packings (that needs the design on more than one). [] when every
+    run has its own packing, all share one, or the blocked fit has no residual df."""
+    from paddydem import rsm
+    resp = pd.read_csv(out / "responses.csv")
+    if "p.seed" not in resp.columns or not (out / designs.DESIGN_CODED_CSV).is_file():
+        return []
+    try:
+        data = rsmstudy.load(out, RESPONSES)
+    except KeyError:
+        return []
+    data = data.merge(resp[["description", "p.seed"]], on="description")
+    data["packing"] = data["p.seed"].astype(int).astype(str)
+    counts = data["packing"].value_counts()
+    if len(counts) < 2 or counts.max() < 2:
+        return []
+    symbols = designs.symbols_of(FACTORS)
+    L = ["## Packing as a block (the within-layout reading)", "",
+         f"{len(data)} runs on {len(counts)} packings ("
+         + ", ".join(f"{v} on {k}" for k, v in counts.items()) + "). With each run's packing as a "
+         "block, the packings' own levels leave the residual: the effects are tested against the "
+         "scatter of runs that share a packing. They are the effects on those packings; neither "
+         "this nor the reading above says how they vary between packings.", ""]
+    for r in RESPONSES:
+        d = data[symbols + [r.name, "packing"]].dropna()
+        try:
+            f = rsm.fit(d, r.name, terms=rsm.quadratic_terms(symbols), symbols=symbols,
+                        block="packing")
+        except ValueError:
+            continue
+        df = f.anova.loc["Residual", "df"]
+        if not df or df < 1:
+            continue
+        effects = []
+        for k in symbols:
+            coef, p = float(f.coefficients[k]), float(f.anova.loc[k, "p"])
+            sign = int(np.sign(coef))
+            effects.append(f"{k} {'+' if sign > 0 else '-'}{abs(coef):.3g} (p {p:.3g}; seed "
+                           f"{'+' if SEED_SIGNS[r.name][k] > 0 else '-'}"
+                           f"{'' if sign == SEED_SIGNS[r.name][k] else ', DIFFERS'}"
+                           f"{'' if p < 0.05 else ', not significant at 0.05'})")
+        L.append(f"- {r.name}: residual sd {f.anova.loc['Residual', 'mean_sq'] ** 0.5:.3g} {r.unit} "
+                 f"({df:.0f} df): " + ", ".join(effects))
     return L + [""]
 
 

@@ -243,3 +243,52 @@ def test_counting_noise_is_the_whole_scatter_of_purely_binomial_runs(tmp_path, l
     pd.DataFrame({"description": ["r0"], "r.straw_burial_rate_pct": [90.0]}).to_csv(
         tmp_path / "responses.csv", index=False)
     assert mod.counting_noise_lines(summary, tmp_path) == []
+
+
+def test_packing_as_a_block_reads_the_effects_within_the_shared_packing(tmp_path, load_script):
+    # the frozen areal study: runs 01-13 on packing 1, the other centre runs on 2-5. With the
+    # packing as a block, M is tested against the scatter of the packing-1 runs (1.45 %, 3 df):
+    # C (v) is then significant, and positive where the seed's is negative
+    mod = load_script("study_tillage")
+    areal = ROOT / "data" / "tillage" / "areal_study_2026-12-25"
+    text = "\n".join(mod.packing_block_lines(areal))
+    assert "17 runs on 5 packings (13 on 1, 1 on 2, 1 on 3, 1 on 4, 1 on 5)" in text
+    m = next(l for l in text.splitlines() if l.startswith("- M:"))
+    assert "residual sd 1.45 % (3 df)" in m
+    assert "C +2.39 (p 0.0186; seed -, DIFFERS)" in m
+    assert "A +1.59 (p 0.0528; seed +, not significant at 0.05)" in m
+    pc = next(l for l in text.splitlines() if l.startswith("- PC:"))
+    assert "DIFFERS" not in pc and "not significant" not in pc
+
+
+def test_a_packing_block_finds_an_effect_the_packings_levels_hide(tmp_path, load_script):
+    # made-up study: a Box-Behnken design on packing 1 with M = 90 + 1.0 A (+ noise 0.3), centre
+    # replicates on packings 2-6 whose levels scatter by 5 %: the standard fit's pure error hides
+    # A, the packing block finds it; and a study with a packing a run has no such section
+    import numpy as np
+    import pandas as pd
+    from paddydem import designs, rsmstudy
+    mod = load_script("study_tillage")
+    rng = np.random.default_rng(11)
+    coded = designs.box_behnken(3, center=6)
+    names = [f"run{i + 1:02d}" for i in range(len(coded))]
+    centre = np.all(np.abs(coded) < 1e-9, axis=1)
+    seeds = np.ones(len(coded), int)
+    seeds[np.flatnonzero(centre)[1:]] = np.arange(2, 2 + centre.sum() - 1)
+    level = {s: (0.0 if s == 1 else rng.normal(0, 5.0)) for s in set(seeds)}
+    m = 90 + 1.0 * coded[:, 0] + np.array([level[s] for s in seeds]) + rng.normal(0, 0.3, len(coded))
+    pc = 15 + 3 * coded[:, 0] + rng.normal(0, 0.3, len(coded))
+    pd.DataFrame(coded, columns=["A", "B", "C"]).assign(description=names).to_csv(
+        tmp_path / designs.DESIGN_CODED_CSV, index=False)
+    pd.DataFrame({"description": names, "p.seed": seeds, "r.power_total_0.9m_kW": pc,
+                  "r.straw_burial_rate_pct": m}).to_csv(tmp_path / "responses.csv", index=False)
+    data = rsmstudy.load(tmp_path, mod.RESPONSES)
+    summary, _ = rsmstudy.analyse(data, mod.FACTORS, mod.RESPONSES)
+    assert summary["responses"]["M"]["main_effects"]["A"]["p"] > 0.05      # hidden
+    line = next(l for l in mod.packing_block_lines(tmp_path) if l.startswith("- M:"))
+    p_a = float(line.split("A +")[1].split("(p ")[1].split(";")[0])
+    assert p_a < 0.01, line
+    pd.DataFrame({"description": names, "p.seed": np.arange(len(coded)) + 1,
+                  "r.power_total_0.9m_kW": pc, "r.straw_burial_rate_pct": m}).to_csv(
+        tmp_path / "responses.csv", index=False)
+    assert mod.packing_block_lines(tmp_path) == []
