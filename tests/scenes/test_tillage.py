@@ -39,7 +39,8 @@ def _yade_script(tmp_path, body, timeout=300):
 def run_scene(tmp_path, rows, timeout=400):
     """Run lines of a tillage table (list of dicts) with sim_tillage.py, all at once (one process
     a row, one thread each; rows on one packing seed wait for its cache lock while the first
-    settles it); return their records in the rows' order. ``timeout`` [s] for each run."""
+    settles it); return their records in the rows' order. ``timeout`` [s] for all of them
+    together (a run still going then is killed and the test errors)."""
     import time
     cols = sorted({k for r in rows for k in r} - {"description"})
     table = tmp_path / "t.table"
