@@ -36,6 +36,14 @@ SEED_SIGNS = {"PC": {"A": 1, "B": 1, "C": 1}, "M": {"A": 1, "B": 1, "C": -1}}   
 SEED_PC_BAND = (10.5, 22.6)                                                     # Table 10 [kW]
 
 
+def against_seed(response, symbol, sign, p):
+    """'p 0.0186; seed -, DIFFERS': a main effect's p beside the seed's sign (SEED_SIGNS), and
+    whether ours differs from it or misses p < 0.05."""
+    seed = SEED_SIGNS[response][symbol]
+    return (f"p {p:.3g}; seed {'+' if seed > 0 else '-'}{'' if sign == seed else ', DIFFERS'}"
+            f"{'' if p < 0.05 else ', not significant at 0.05'}")
+
+
 def seed_units(natural):
     """Scene SI values -> the seed's units (Ln mm, w r/min, v m/s)."""
     return {"Ln_mm": natural["rear_offset_z"] * 1000.0, "w_rpm": natural["rotation_speed"] / RPM,
@@ -64,9 +72,7 @@ def report(summary, out, profile):
             L.append(f"| {t} | {full['coefficients'][t]:.4f} | {'' if pv is None else f'{pv:.4g}'} | {sp} |")
         L += ["", f"Reduced model (backward elimination, hierarchical): `{s['reduced']['equation_coded']}`", "",
               "Main effects vs the seed: " + ", ".join(
-                  f"{k} {'+' if v['sign'] > 0 else '-'} (p {v['p']:.3g}; seed {'+' if SEED_SIGNS[r.name][k] > 0 else '-'}"
-                  f"{'' if v['sign'] == SEED_SIGNS[r.name][k] else ', DIFFERS'}"
-                  f"{'' if v['p'] < 0.05 else ', not significant at 0.05'})"
+                  f"{k} {'+' if v['sign'] > 0 else '-'} ({against_seed(r.name, k, v['sign'], v['p'])})"
                   for k, v in s["main_effects"].items()), ""]
         pw = {k: v["power"] for k, v in s["main_effects"].items() if "power" in v}
         if pw:
@@ -236,10 +242,8 @@ def packing_block_lines(out):
         for k in symbols:
             coef, p = float(f.coefficients[k]), float(f.anova.loc[k, "p"])
             sign = int(np.sign(coef))
-            effects.append(f"{k} {'+' if sign > 0 else '-'}{abs(coef):.3g} (p {p:.3g}; seed "
-                           f"{'+' if SEED_SIGNS[r.name][k] > 0 else '-'}"
-                           f"{'' if sign == SEED_SIGNS[r.name][k] else ', DIFFERS'}"
-                           f"{'' if p < 0.05 else ', not significant at 0.05'})")
+            effects.append(f"{k} {'+' if sign > 0 else '-'}{abs(coef):.3g} "
+                           f"({against_seed(r.name, k, sign, p)})")
         L.append(f"- {r.name}: residual sd {f.anova.loc['Residual', 'mean_sq'] ** 0.5:.3g} {r.unit} "
                  f"({df:.0f} df): " + ", ".join(effects))
     return L + [""]

@@ -55,6 +55,12 @@ def scene(**mech):
     return p, mset, mat, bonded
 
 
+def compression(i):
+    # the contact's normal force [N], > 0 in compression, < 0 in tension (the normal's sign
+    # follows the body order, so it is read against the z axis both contacts here lie along)
+    return i.phys.normalForce.dot(i.geom.normal) * (1 if i.geom.normal[2] > 0 else -1)
+
+
 def engines(p, mset, mat, bonded, newton=None):
     loop, extra = tillage.contact_engines(p, mset, mat, bonded)
     O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb(),
@@ -91,8 +97,7 @@ def pull(install, particle_id, wall_id, radius, hold, kind="facet"):
         O.step()
         if O.interactions.has(f, s) and O.interactions[f, s].isReal:
             i = O.interactions[f, s]
-            fmin = min(fmin, i.phys.normalForce.dot(i.geom.normal) *
-                       (1 if i.geom.normal[2] > 0 else -1))
+            fmin = min(fmin, compression(i))
     return -fmin
 
 
@@ -157,13 +162,11 @@ def bond_break(soil, other=None, mode="normal", **mech):
             break
         i = O.interactions[a, b]
         if mode == "normal":
-            fmax = max(fmax, -i.phys.normalForce.dot(i.geom.normal) *
-                       (1 if i.geom.normal[2] > 0 else -1))
+            fmax = max(fmax, -compression(i))
         elif i.phys.shearForce.norm() > fmax:
             # the law's shear limit adds the friction of any normal compression: keep both
             fmax = i.phys.shearForce.norm()
-            fn = i.phys.normalForce.dot(i.geom.normal) * (1 if i.geom.normal[2] > 0 else -1)
-            friction = fn * i.phys.tangensOfFrictionAngle
+            friction = compression(i) * i.phys.tangensOfFrictionAngle
     return {"force": fmax, "bonded": bonded_at_start, "broke": broke,
             "gap": (O.bodies[b].state.pos - O.bodies[a].state.pos).norm() - 2 * R_SOIL,
             "friction": friction}

@@ -668,13 +668,15 @@ def contact_engines(mset, ids, rolling=True, adhesion=False, bonded=(), alpha_kr
     return loop, extra
 
 
-def integrator(damping, gravity=9.81):
-    """The scenes' NewtonIntegrator: gravity [m/s2] along -z and Cundall's non-viscous damping
-    ``damping`` [-] (the mechanism ``local_damping`` / ``newton_damping``; 0 = none) on the
-    contact forces only (``dampGravity=False``: a free grain falls at g, a bouncing one loses
+def integrator(damping, gravity=None):
+    """The scenes' NewtonIntegrator: gravity [m/s2] along -z (default ``packing.GRAVITY``, the
+    settling's) and Cundall's non-viscous damping ``damping`` [-] (the mechanism
+    ``local_damping`` / ``newton_damping``; 0 = none) on the contact forces only (``dampGravity=False``: a free grain falls at g, a bouncing one loses
     energy at each contact; tested in ``tests/scenes/test_mechanism_switches.py``)."""
     from yade.wrapper import NewtonIntegrator
-    return NewtonIntegrator(damping=damping, gravity=(0, 0, -gravity), dampGravity=False)
+    from paddydem.sim.packing import GRAVITY
+    g = GRAVITY if gravity is None else gravity
+    return NewtonIntegrator(damping=damping, gravity=(0, 0, -g), dampGravity=False)
 
 
 def install(O, mset, names, engines_before, engines_after, bonded=None, **kw):
